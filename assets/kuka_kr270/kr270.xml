@@ -1,0 +1,125 @@
+<mujoco model="kuka_kr270">
+  <!--
+    KUKA KR 270 R2700 ultra, kinematics from ../shared/reference/kr270.md (see README.md here).
+    Every arm length and every joint zero offset is one attribute:
+      d1 = link_1 pos z, a1 = link_2 pos x, a2 = link_3 pos x, a3 = link_4 pos z (-0.041),
+      d4 = link_4 pos x, d6 = tool0 pos x; the zero offset of joint aN is that joint's `ref`
+      (the true angle is the commanded one minus ref, so ref = -dtheta).
+    The position actuators a1 ... a6 are the virtual-joint springs: kp = 1 / compliance.
+    Masses and inertias are estimates (README.md).
+  -->
+  <compiler angle="degree" autolimits="true"/>
+  <option timestep="0.001" integrator="implicitfast"/>
+
+  <default>
+    <default class="kr270">
+      <joint damping="2000" armature="5"/>
+      <position inheritrange="1"/>
+      <default class="visual">
+        <geom contype="0" conaffinity="0" group="2" material="orange"/>
+        <default class="visual_dark">
+          <geom material="dark"/>
+        </default>
+      </default>
+      <default class="a1">
+        <joint axis="0 0 -1" range="-185 185" armature="40" damping="90000"/>
+        <position kp="3333333.3333333335"/>
+      </default>
+      <default class="a2">
+        <joint axis="0 1 0" range="-140 -5" armature="40" damping="60000"/>
+        <position kp="3333333.3333333335"/>
+      </default>
+      <default class="a3">
+        <joint axis="0 1 0" range="-120 155" armature="30" damping="30000"/>
+        <position kp="2500000.0"/>
+      </default>
+      <default class="a4">
+        <joint axis="-1 0 0" range="-350 350" armature="5" damping="2500"/>
+        <position kp="263157.89473684214"/>
+      </default>
+      <default class="a5">
+        <joint axis="0 1 0" range="-122.5 122.5" armature="5" damping="2500"/>
+        <position kp="303030.30303030304"/>
+      </default>
+      <default class="a6">
+        <joint axis="-1 0 0" range="-350 350" armature="3" damping="1600"/>
+        <position kp="212765.95744680852"/>
+      </default>
+    </default>
+  </default>
+
+  <asset>
+    <material name="orange" rgba="0.96 0.45 0.05 1"/>
+    <material name="dark" rgba="0.15 0.15 0.17 1"/>
+    <material name="smr" rgba="0.85 0.85 0.9 1" specular="1" shininess="1"/>
+  </asset>
+
+  <worldbody>
+    <body name="base_link" childclass="kr270">
+      <inertial pos="0 0 0.1" mass="300" diaginertia="20 20 30"/>
+      <geom class="visual_dark" type="cylinder" size="0.42 0.1" pos="0 0 0.1"/>
+      <body name="link_1" pos="0 0 0.675">
+        <inertial pos="0.1 0 -0.25" mass="400" diaginertia="35 40 30"/>
+        <joint name="a1" class="a1"/>
+        <geom class="visual" type="cylinder" size="0.4 0.09" pos="0 0 -0.385"/>
+        <geom class="visual" type="box" size="0.3 0.26 0.2" pos="0.15 0 -0.15"/>
+        <body name="link_2" pos="0.35 0 0">
+          <inertial pos="0.5 0 0" mass="220" diaginertia="3 30 30"/>
+          <joint name="a2" class="a2"/>
+          <geom class="visual" type="cylinder" size="0.22 0.14" pos="0 0.14 0" zaxis="0 1 0"/>
+          <geom class="visual" type="box" size="0.5 0.11 0.15" pos="0.575 0.17 0"/>
+          <geom class="visual" type="cylinder" size="0.2 0.13" pos="1.15 0.14 0" zaxis="0 1 0"/>
+          <body name="link_3" pos="1.15 0 0">
+            <inertial pos="0.2 0 -0.03" mass="180" diaginertia="6 12 12"/>
+            <joint name="a3" class="a3"/>
+            <geom class="visual" type="box" size="0.22 0.18 0.2" pos="0.05 -0.02 0"/>
+            <geom class="visual" type="cylinder" size="0.17 0.2" pos="0.45 0 -0.041" zaxis="1 0 0"/>
+            <body name="link_4" pos="1.2 0 -0.041">
+              <inertial pos="-0.35 0 0" mass="80" diaginertia="1 4 4"/>
+              <joint name="a4" class="a4"/>
+              <geom class="visual" type="cylinder" size="0.14 0.28" pos="-0.47 0 0" zaxis="1 0 0"/>
+              <geom class="visual" type="box" size="0.1 0.03 0.1" pos="-0.1 0.13 0"/>
+              <geom class="visual" type="box" size="0.1 0.03 0.1" pos="-0.1 -0.13 0"/>
+              <body name="link_5" pos="0 0 0">
+                <inertial pos="0.06 0 0" mass="30" diaginertia="0.3 0.3 0.3"/>
+                <joint name="a5" class="a5"/>
+                <geom class="visual_dark" type="cylinder" size="0.1 0.1" zaxis="0 1 0"/>
+                <geom class="visual" type="box" size="0.08 0.08 0.08" pos="0.1 0 0"/>
+                <body name="link_6" pos="0 0 0">
+                  <inertial pos="0.215 0 0" mass="8" diaginertia="0.06 0.04 0.04"/>
+                  <joint name="a6" class="a6"/>
+                  <geom class="visual_dark" type="cylinder" size="0.09 0.025" pos="0.215 0 0" zaxis="1 0 0"/>
+                  <!-- The calibration tool is bolted to the flange, so its geoms and the SMR site live
+                       in tool0 itself: pinocchio 4.1's MJCF parser misplaces sites of a jointless body
+                       nested in another jointless body (stack-of-tasks/pinocchio#2934). -->
+                  <body name="tool0" pos="0.24 0 0" euler="0 90 0">
+                    <inertial pos="0.04 0 0.12" mass="3.5" diaginertia="0.03 0.03 0.006"/>
+                    <site name="attachment_site" size="0.01" rgba="1 0 0 1" group="4"/>
+                    <geom class="visual_dark" type="cylinder" size="0.06 0.01" pos="0 0 0.01"/>
+                    <geom class="visual_dark" type="capsule" size="0.018" fromto="0 0 0.02 0 0 0.2"/>
+                    <geom class="visual_dark" type="capsule" size="0.018" fromto="0 0 0.2 0.1 0 0.23"/>
+                    <site name="smr" pos="0.1 0 0.25" size="0.0191" material="smr" group="2"/>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <position name="a1" joint="a1" class="a1"/>
+    <position name="a2" joint="a2" class="a2"/>
+    <position name="a3" joint="a3" class="a3"/>
+    <position name="a4" joint="a4" class="a4"/>
+    <position name="a5" joint="a5" class="a5"/>
+    <position name="a6" joint="a6" class="a6"/>
+  </actuator>
+
+  <keyframe>
+    <key name="home" qpos="0 -1.5707963267948966 1.5707963267948966 0 0 0"
+      ctrl="0 -1.5707963267948966 1.5707963267948966 0 0 0"/>
+  </keyframe>
+</mujoco>

@@ -1,0 +1,44 @@
+"""``python -m testbed <command>``: the testbed's command-line tools, one module per command.
+
+Each command lives in ``testbed/commands/<command>.py`` and exposes ``main(argv) -> int``; heavy
+imports stay inside the command that needs them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+COMMANDS = {
+    "measure": "simulate tracker measurements of a plan on a perturbed, compliant robot",
+    "identify": "identify the parameters from measurements (simulated or from a real tracker)",
+    "validate": "Monte-Carlo check of a plan's predicted accuracy rho0 at the test pose",
+    "plan": "choose measurement poses (and loads) with one of the planners",
+    "render": "render the poses of a plan offscreen to PNG files and a contact sheet",
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        _usage(sys.stdout)
+        return 0 if argv else 2
+    command, rest = argv[0], argv[1:]
+    if command not in COMMANDS:
+        print(f"testbed: unknown command '{command}'", file=sys.stderr)
+        _usage(sys.stderr)
+        return 2
+    module = importlib.import_module(f"testbed.commands.{command}")
+    return module.main(rest)
+
+
+def _usage(stream) -> None:
+    print("usage: python -m testbed <command> [options]   (python -m testbed <command> -h)", file=stream)
+    print("\ncommands:", file=stream)
+    for name, text in COMMANDS.items():
+        print(f"  {name:<9} {text}", file=stream)
+    print("\nthe whole loop in one command: python -m testbed.campaign", file=stream)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``python -m testbed`` command, each exposing ``main(argv) -> int``."""

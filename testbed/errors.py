@@ -1,0 +1,38 @@
+"""The testbed's exception tree: every error says what was wrong and how to fix it."""
+
+
+class TestbedError(Exception):
+    """Root of every error the testbed raises on purpose."""
+
+    __test__ = False  # not a pytest test class, despite the name
+
+
+class ModelFileError(TestbedError):
+    """A robot model file is missing, unreadable or does not describe the expected robot."""
+
+
+class ParameterError(TestbedError, KeyError):
+    """An unknown parameter name or a malformed parameter vector."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class JointLimitError(TestbedError, ValueError):
+    """A configuration lies outside the robot's joint limits."""
+
+
+class InputError(TestbedError, ValueError):
+    """A malformed input: a file, a table row, a command-line value or a configuration key."""
+
+
+class ConvergenceError(TestbedError, RuntimeError):
+    """An iterative computation (static equilibrium, settling, identification) did not converge."""
+
+
+class IdentifiabilityError(TestbedError, ValueError):
+    """A plan cannot identify the requested parameters (singular or badly conditioned information)."""
+
+
+class PlanningError(TestbedError, ValueError):
+    """A planning problem that cannot be solved as posed (infeasible constraints, zero budget, ...)."""
