@@ -1,0 +1,1 @@
+"""``python -m testbed.bench <topic>``: benchmarks (not tests), one module per topic."""
