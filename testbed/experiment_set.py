@@ -48,7 +48,7 @@ class ExperimentSet:
         object.__setattr__(self, "q_rad", q)
 
     @classmethod
-    def unloaded(cls, q_rad) -> "ExperimentSet":
+    def unloaded(cls, q_rad) -> ExperimentSet:
         q = np.asarray(q_rad, dtype=float)
         return cls(q, Wrench.zero((q.shape[0],)))
 
@@ -59,19 +59,19 @@ class ExperimentSet:
     def is_loaded(self) -> bool:
         return not self.wrench.is_zero
 
-    def repeated(self, k: int) -> "ExperimentSet":
+    def repeated(self, k: int) -> ExperimentSet:
         """Each experiment repeated k times in a row (seed Section 3.4)."""
         w = self.wrench.as_array.repeat(k, axis=0)
         return ExperimentSet(self.q_rad.repeat(k, axis=0), Wrench.from_array(w))
 
     def to_frame(self) -> pd.DataFrame:
-        data = dict(zip(JOINT_COLUMNS, np.rad2deg(self.q_rad).T))
-        data |= dict(zip(LOAD_COLUMNS, self.wrench.as_array.T))
+        data = dict(zip(JOINT_COLUMNS, np.rad2deg(self.q_rad).T, strict=True))
+        data |= dict(zip(LOAD_COLUMNS, self.wrench.as_array.T, strict=True))
         return pd.DataFrame(data)
 
     @classmethod
     def from_frame(cls, frame: pd.DataFrame, robot: RobotModel | None = None,
-                   max_force_n: float = RATED_FORCE_N, source: str = "plan") -> "ExperimentSet":
+                   max_force_n: float = RATED_FORCE_N, source: str = "plan") -> ExperimentSet:
         """Read and check experiments from a table (CSV rows are numbered from 1 after the header).
 
         Raises:
@@ -120,7 +120,7 @@ class ExperimentSet:
 
     @classmethod
     def read_csv(cls, path: str | Path, robot: RobotModel | None = None,
-                 max_force_n: float = RATED_FORCE_N) -> "ExperimentSet":
+                 max_force_n: float = RATED_FORCE_N) -> ExperimentSet:
         path = Path(path)
         if not path.is_file():
             raise InputError(f"plan file {path} does not exist")

@@ -15,8 +15,8 @@ Names may also be written the paper's way (``Δa2``, ``Δθ3``).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 import numpy as np
 
@@ -111,11 +111,11 @@ class ParameterSet:
         return np.array([p.kind == kind for p in self.specs], dtype=bool)
 
     @property
-    def geometric(self) -> "ParameterSet":
+    def geometric(self) -> ParameterSet:
         return ParameterSet(tuple(p for p in self.specs if p.kind != "compliance"))
 
     @property
-    def compliances(self) -> "ParameterSet":
+    def compliances(self) -> ParameterSet:
         return ParameterSet(tuple(p for p in self.specs if p.kind == "compliance"))
 
     def index(self, name: str) -> int:
@@ -130,7 +130,7 @@ class ParameterSet:
         values = np.asarray(values, dtype=float)
         if values.shape != (len(self),):
             raise ParameterError(f"expected {len(self)} values for {self.names}, got {values.shape}")
-        return dict(zip(self.names, values.tolist()))
+        return dict(zip(self.names, values.tolist(), strict=True))
 
 
 def parameter_set(selection: str | Iterable[str] | ParameterSet) -> ParameterSet:
@@ -185,12 +185,12 @@ class Deviation:
         object.__setattr__(self, "values", values)
 
     @classmethod
-    def zero(cls, selection: str | Iterable[str] | ParameterSet = "geometric12") -> "Deviation":
+    def zero(cls, selection: str | Iterable[str] | ParameterSet = "geometric12") -> Deviation:
         params = parameter_set(selection)
         return cls(params, np.zeros(len(params)))
 
     @classmethod
-    def from_dict(cls, mapping: dict[str, float]) -> "Deviation":
+    def from_dict(cls, mapping: dict[str, float]) -> Deviation:
         params = parameter_set(list(mapping))
         return cls(params, params.values(mapping))
 

@@ -1,0 +1,38 @@
+"""Reference evaluations by the two engines themselves, one configuration per call (slow, exact)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from testbed.parameters import Deviation, parameter_set
+from testbed.robot_model import FLANGE_SITE, SMR_SITE
+
+
+def random_deviation(rng, selection="geometric12", scale=1.0) -> Deviation:
+    params = parameter_set(selection)
+    lengths = rng.normal(0.0, 0.5, len(params))
+    offsets = rng.normal(0.0, np.deg2rad(0.05), len(params))
+    return Deviation(params, scale * np.where(params.mask("length"), lengths, offsets))
+
+
+def mujoco_points(model, q_rad):
+    data = mujoco.MjData(model)
+    out = np.empty((len(q_rad), 2, 3))
+    for i, q in enumerate(q_rad):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        out[i, 0] = data.site(FLANGE_SITE).xpos
+        out[i, 1] = data.site(SMR_SITE).xpos
+    return 1000.0 * out
+
+
+def pinocchio_points(model, q_rad):
+    data = model.createData()
+    ids = [model.getFrameId(FLANGE_SITE), model.getFrameId(SMR_SITE)]
+    out = np.empty((len(q_rad), 2, 3))
+    for i, q in enumerate(q_rad):
+        pin.framesForwardKinematics(model, data, q)
+        out[i] = [data.oMf[f].translation for f in ids]
+    return 1000.0 * out

@@ -1,0 +1,25 @@
+"""The README's two commands come first, and CI runs the very test command the README gives."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def readme_commands() -> list[str]:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return re.findall(r"```bash\n(.+?)\n```", text)
+
+
+def test_readme_starts_with_a_run_command_and_a_test_command():
+    run, test = readme_commands()[:2]
+    assert run.endswith("python -m testbed.campaign")
+    assert test.endswith("pytest")
+    assert "python3 -m venv" in run and "python3 -m venv" in test
+
+
+def test_ci_runs_the_readme_test_command_verbatim():
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert readme_commands()[1] in ci
