@@ -67,7 +67,7 @@ class SerialChain:
     points_mm: dict
 
     @classmethod
-    def from_pinocchio(cls, model) -> "SerialChain":
+    def from_pinocchio(cls, model) -> SerialChain:
         """Read the chain of a pinocchio model built from the robot's MJCF file."""
         if model.njoints != 7 or list(model.parents)[1:] != [0, 1, 2, 3, 4, 5]:
             raise ModelFileError("the estimator expects a serial chain of six revolute joints")
@@ -94,7 +94,7 @@ class SerialChain:
             points[key] = 1000.0 * np.array(local.translation)
         return cls(np.array(rotations), np.array(translations), np.array(axes), points)
 
-    def forward(self, q_rad: np.ndarray, deviation: Deviation | None = None) -> "ChainPose":
+    def forward(self, q_rad: np.ndarray, deviation: Deviation | None = None) -> ChainPose:
         """Evaluate the chain.
 
         Args:

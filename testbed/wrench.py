@@ -38,11 +38,11 @@ class Wrench:
         object.__setattr__(self, "moment_nm", moment)
 
     @classmethod
-    def zero(cls, batch: tuple[int, ...] = ()) -> "Wrench":
+    def zero(cls, batch: tuple[int, ...] = ()) -> Wrench:
         return cls(np.zeros(batch + (3,)), np.zeros(batch + (3,)))
 
     @classmethod
-    def vertical(cls, fz_n) -> "Wrench":
+    def vertical(cls, fz_n) -> Wrench:
         """Pure vertical forces (positive up) with no moment; ``fz_n`` of any shape, in [N]."""
         fz = np.asarray(fz_n, dtype=float)
         force = np.zeros(fz.shape + (3,))
@@ -55,7 +55,7 @@ class Wrench:
         return np.concatenate([self.force_n, self.moment_nm], axis=-1)
 
     @classmethod
-    def from_array(cls, w: np.ndarray) -> "Wrench":
+    def from_array(cls, w: np.ndarray) -> Wrench:
         w = np.asarray(w, dtype=float)
         return cls(w[..., :3], w[..., 3:])
 
