@@ -1,0 +1,226 @@
+"""The planners' objective: batched criterion values of many candidate plans, and the analytic
+gradient of ρ0² with respect to the joint angles and load magnitudes of every experiment.
+
+A plan is ``q`` (..., m, 6) [rad] and load magnitudes ``force`` (..., m) [N] (a vertical force
+pulling down, fz = -F; zeros in unloaded scenarios). Its observation matrices are B(q, F) = [J(q),
+F A(q, u)] with u the unit downward force: A is linear in the wrench, so dB/dF = [0, A(q, u)], and
+dB/dq = [dJ/dq, F dA(q, u)/dq]. The gradient is the chain rule of
+``criteria.rho0_squared_gradient`` (dρ0²/dB) with ``observation.observation_matrix_derivative``.
+
+For the search, the nonlinear work-cell constraints (C3 tool tilt, C4 SMR height, radius and box)
+enter as a smooth quadratic penalty on their normalised violation, with its own analytic gradient;
+the joint limits (C1) and the load range (C2) are boxes the planners clip to.
+
+Everything is evaluated in chunks of about ``CHUNK_POSES`` poses to keep the temporaries in cache.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from testbed import criteria
+from testbed.geometric_jacobian import point_jacobian
+from testbed.observation import observation_matrix, observation_matrix_derivative
+from testbed.planning.criterion import RHO0, criterion_values
+from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
+from testbed.wrench import Wrench
+
+CHUNK_POSES = 2048
+LENGTH_SCALE_MM = 100.0  # C4 violations are normalised by this length in the penalty
+TILT_SCALE = 0.1  # C3 violations (a cosine difference) are normalised by this
+PENALTY_MARGIN = 0.01  # normalised: the penalty starts slightly inside the feasible set
+
+
+class Objective:
+    """Criterion, gradient and constraint penalty of plans of one planning problem."""
+
+    def __init__(self, problem: PlanningProblem):
+        self.problem = problem
+        self.chain = problem.chain
+        self.parameters = problem.parameters
+        self.sigma_mm = problem.scenario.sigma_mm
+        self.compliance_columns = self.parameters.mask("compliance")
+        self.loaded = problem.loaded
+        self._unit = Wrench(LOAD_DIRECTION, np.zeros(3)) if self.loaded else None
+        test_pose = self.chain.forward(problem.test_q_rad)
+        self.test_b = observation_matrix(test_pose, problem.test_wrench, self.parameters)
+        c = problem.constraints
+        self._cos_tilt = float(np.cos(np.deg2rad(c.max_tool_tilt_deg)))
+        self._box = None
+        if c.workspace_box_mm is not None:
+            self._box = tuple(np.asarray(b, dtype=float) for b in c.workspace_box_mm)
+
+    # -- plan values ---------------------------------------------------------------------------
+
+    def observation(self, q_rad: np.ndarray, force_n: np.ndarray | None = None) -> np.ndarray:
+        """B of every experiment, shape (..., 3, p)."""
+        q = np.asarray(q_rad, dtype=float)
+        pose = self.chain.forward(q)
+        b = observation_matrix(pose, self._wrench(q.shape[:-1]), self.parameters)
+        return self._scale_loads(b, force_n)
+
+    def values(self, q_rad: np.ndarray, force_n: np.ndarray | None = None) -> np.ndarray:
+        """Criterion values (to minimise) of plans (..., m, 6), shape (...); ρ0 in [mm]."""
+        return self._per_plan(q_rad, force_n, self._chunk_values)
+
+    def rho0_mm(self, q_rad: np.ndarray, force_n: np.ndarray | None = None) -> np.ndarray:
+        """ρ0 of plans (..., m, 6), shape (...), in [mm], whatever the problem's criterion."""
+        return self._per_plan(q_rad, force_n, self._chunk_rho0)
+
+    def conditioning(self, q_rad: np.ndarray, force_n: np.ndarray | None = None) -> np.ndarray:
+        """Condition number of the Jacobi-scaled information matrix of each plan, shape (...)."""
+        b = self.observation(q_rad, force_n)
+        info = criteria.information_matrix(b)
+        d = 1.0 / np.sqrt(np.maximum(np.diagonal(info, axis1=-2, axis2=-1), 1e-300))
+        return np.linalg.cond(info * d[..., :, None] * d[..., None, :])
+
+    def rho0_squared_gradient(self, q_rad: np.ndarray, force_n: np.ndarray | None = None):
+        """ρ0² [mm²] of plans (..., m, 6) and its gradients.
+
+        Returns:
+            ``(rho0², d/dq, d/dF)`` of shapes (...), (..., m, 6) in [mm²/rad] and (..., m) in
+            [mm²/N] (zeros in unloaded scenarios). Singular plans: ``inf`` and zero gradients.
+        """
+        q, force, lead = self._flat(q_rad, force_n)
+        value = np.empty(q.shape[0])
+        dq = np.empty(q.shape)
+        df = np.empty(force.shape)
+        for s in self._chunks(q):
+            value[s], dq[s], df[s], _ = self._chunk_gradient(q[s], force[s], penalty=False)
+        return value.reshape(lead), dq.reshape(lead + q.shape[1:]), df.reshape(lead + force.shape[1:])
+
+    def search_terms(self, q_rad: np.ndarray, force_n: np.ndarray, weight: float):
+        """What a gradient planner needs per plan, at once: the search function
+        f = log ρ0² + weight * penalty, its gradients, ρ0² and whether the plan is feasible.
+
+        Returns:
+            ``(f (n,), df/dq (n, m, 6), df/dF (n, m), rho0² (n,), feasible (n,))`` for plans of
+            shape (n, m, 6); joint limits and load bounds are assumed clipped by the caller.
+        """
+        q, force, _ = self._flat(q_rad, force_n)
+        n = q.shape[0]
+        out = (np.empty(n), np.empty(q.shape), np.empty(force.shape), np.empty(n),
+               np.empty(n, dtype=bool))
+        for s in self._chunks(q):
+            value, dq, df, (pen, dpen_q, dpen_f, feasible) = self._chunk_gradient(
+                q[s], force[s], penalty=True
+            )
+            finite = np.isfinite(value) & (value > 0)
+            safe = np.where(finite, value, 1.0)
+            out[0][s] = np.where(finite, np.log(safe), np.inf) + weight * pen
+            out[1][s] = dq / safe[:, None, None] + weight * dpen_q
+            out[2][s] = df / safe[:, None] + weight * dpen_f
+            out[3][s] = value
+            out[4][s] = feasible & finite
+        return out
+
+    # -- internals -----------------------------------------------------------------------------
+
+    def _wrench(self, batch):
+        if not self.loaded:
+            return None
+        return Wrench(np.broadcast_to(LOAD_DIRECTION, batch + (3,)), np.zeros(batch + (3,)))
+
+    def _scale_loads(self, b, force_n):
+        if not self.loaded:
+            return b
+        force = np.zeros(b.shape[:-2]) if force_n is None else np.asarray(force_n, dtype=float)
+        scale = np.where(self.compliance_columns, force[..., None], 1.0)
+        return b * scale[..., None, :]
+
+    def _flat(self, q_rad, force_n):
+        q = np.asarray(q_rad, dtype=float)
+        lead = q.shape[:-2]
+        m = q.shape[-2]
+        force = np.zeros(lead + (m,)) if force_n is None else np.asarray(force_n, dtype=float)
+        force = np.broadcast_to(force, lead + (m,))
+        return q.reshape(-1, m, 6), force.reshape(-1, m), lead
+
+    def _chunks(self, q):
+        step = max(1, CHUNK_POSES // q.shape[1])
+        return [slice(i, i + step) for i in range(0, q.shape[0], step)]
+
+    def _per_plan(self, q_rad, force_n, function):
+        q, force, lead = self._flat(q_rad, force_n)
+        out = np.empty(q.shape[0])
+        for s in self._chunks(q):
+            out[s] = function(self.observation(q[s], force[s]))
+        return out.reshape(lead)
+
+    def _chunk_values(self, plan_b):
+        return criterion_values(self.problem.criterion, plan_b, self.test_b, self.sigma_mm)
+
+    def _chunk_rho0(self, plan_b):
+        return criterion_values(RHO0, plan_b, self.test_b, self.sigma_mm)
+
+    def _chunk_gradient(self, q, force, penalty):
+        n, m = q.shape[:2]
+        flat_q = q.reshape(-1, 6)
+        pose = self.chain.forward(flat_q)
+        wrench = self._wrench((n * m,))
+        b_unit = observation_matrix(pose, wrench, self.parameters)
+        db = observation_matrix_derivative(pose, wrench, self.parameters)
+        flat_f = force.reshape(-1)
+        b = self._scale_loads(b_unit, flat_f)
+        if self.loaded:
+            db = self._scale_loads(db, flat_f[:, None])
+        p = b.shape[-1]
+        value, d_plan, _ = criteria.rho0_squared_gradient(
+            b.reshape(n, m, 3, p), self.test_b, self.sigma_mm
+        )
+        d_flat = d_plan.reshape(n * m, 3, p)
+        dq = np.einsum("nrc,nkrc->nk", d_flat, db).reshape(n, m, 6)
+        df = np.zeros((n, m))
+        if self.loaded:
+            cols = self.compliance_columns
+            df = np.einsum("nrc,nrc->n", d_flat[..., cols], b_unit[..., cols]).reshape(n, m)
+        terms = self._penalty(pose, flat_f, n, m) if penalty else None
+        return value, dq, df, terms
+
+    def _penalty(self, pose, force, n, m):
+        """Quadratic penalty on normalised C3/C4 violations, its gradients and exact feasibility."""
+        smr = pose.point("smr")  # (N, 3)
+        v, w = point_jacobian(pose, "smr")  # dp/dq_k = v[:, k, :]
+        c = self.problem.constraints
+        radius = np.hypot(smr[:, 0], smr[:, 1])
+        safe_r = np.maximum(radius, 1e-9)
+        g = [c.min_smr_height_mm - smr[:, 2], c.min_smr_radius_mm - radius]
+        dg = [-v[:, :, 2], -(smr[:, 0, None] * v[:, :, 0] + smr[:, 1, None] * v[:, :, 1]) / safe_r[:, None]]
+        scales = [LENGTH_SCALE_MM, LENGTH_SCALE_MM]
+        if self._box is not None:
+            lo, hi = self._box
+            for axis in range(3):
+                g += [smr[:, axis] - hi[axis], lo[axis] - smr[:, axis]]
+                dg += [v[:, :, axis], -v[:, :, axis]]
+                scales += [LENGTH_SCALE_MM, LENGTH_SCALE_MM]
+        g = np.stack(g, -1)
+        dg = np.stack(dg, -2)  # (N, n_g, 6)
+        scales = np.asarray(scales)
+        h = g / scales + PENALTY_MARGIN
+        active = np.maximum(h, 0.0)
+        pen = np.sum(active**2, axis=-1)
+        dpen_q = np.einsum("ng,ngk->nk", 2.0 * active / scales, dg)
+        dpen_f = np.zeros_like(force)
+        feasible = np.all(g <= 0.0, axis=-1)
+        if self.loaded:
+            z_tool = pose.tool_rotation[:, :, 2]
+            tilt = self._cos_tilt + z_tool[:, 2]  # g3 = cos(tilt_max) - (-z_tool · e_z)
+            dtilt = np.cross(w, z_tool[:, None, :])[:, :, 2]
+            ht = tilt / TILT_SCALE + PENALTY_MARGIN
+            at = np.maximum(ht, 0.0)
+            if self.problem.loads_required:
+                weight, dweight = np.ones_like(force), np.zeros_like(force)
+                binds = np.ones_like(force, dtype=bool)
+            else:
+                # C3 binds only where a load is applied: weighting by F/F_max keeps it smooth
+                weight = force / self.problem.max_force_n
+                dweight = np.full_like(force, 1.0 / self.problem.max_force_n)
+                binds = force > 0.0
+            pen = pen + weight * at**2
+            dpen_q = dpen_q + (weight * 2.0 * at / TILT_SCALE)[:, None] * dtilt
+            dpen_f = dweight * at**2
+            feasible &= ~binds | (tilt <= 0.0)
+            low = self.problem.min_force_n
+            feasible &= (force >= low) | ((not self.problem.loads_required) & (force == 0.0))
+        return (pen.reshape(n, m).sum(-1), dpen_q.reshape(n, m, 6), dpen_f.reshape(n, m),
+                feasible.reshape(n, m).all(-1))

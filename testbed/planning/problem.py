@@ -1,0 +1,157 @@
+"""A planning problem: which experiments to choose, under which constraints, judged how.
+
+The problem is the single description every planner receives. It is validated when it is built, so
+that a planner never starts work on a problem it cannot solve: too few experiments to identify the
+parameter set, constraints that admit no pose, an unknown criterion.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from testbed.constraints import WorkCell
+from testbed.errors import PlanningError
+from testbed.kinematics import SerialChain
+from testbed.parameters import ParameterSet
+from testbed.robot_model import RobotModel, load_robot
+from testbed.scenarios import Constraints, Scenario, get_scenario
+from testbed.wrench import Wrench
+
+LOAD_DIRECTION = np.array([0.0, 0.0, -1.0])  # loads pull the SMR straight down (scenario.md)
+FEASIBILITY_PROBE = 64  # poses drawn at construction to prove the constraints admit some
+FEASIBILITY_DRAWS = 400_000
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """m experiments to choose for a scenario.
+
+    Attributes:
+        scenario: The calibration scenario (parameters, loads, test pose, noise, constraints).
+        m: Number of experiments (distinct measurements) of a plan.
+        criterion: ``"rho0"`` (seed eq. 14) or a name of the criteria registry.
+        test_q_rad: Test poses, shape (t, 6), in [rad]; None takes the scenario's q0.
+        test_force_n: Forces at the test poses, shape (t, 3), in [N]; None takes the scenario's w0.
+        constraints: Work-cell constraints; None takes the scenario's.
+        min_force_n: Smallest load of a loaded experiment, in [N] (loaded scenarios only).
+        robot: The robot; None loads the default KR 270.
+    """
+
+    scenario: Scenario
+    m: int
+    criterion: str = "rho0"
+    test_q_rad: np.ndarray | None = None
+    test_force_n: np.ndarray | None = None
+    constraints: Constraints | None = None
+    min_force_n: float = 0.0
+    robot: RobotModel | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.scenario, str):
+            object.__setattr__(self, "scenario", get_scenario(self.scenario))
+        if self.robot is None:
+            object.__setattr__(self, "robot", load_robot())
+        if self.constraints is None:
+            object.__setattr__(self, "constraints", self.scenario.constraints)
+        test_q = self.scenario.test_pose_rad if self.test_q_rad is None else self.test_q_rad
+        test_q = np.atleast_2d(np.asarray(test_q, dtype=float))
+        force = self.scenario.test_force_n if self.test_force_n is None else self.test_force_n
+        force = np.broadcast_to(np.asarray(force, dtype=float), test_q.shape[:-1] + (3,)).copy()
+        object.__setattr__(self, "test_q_rad", test_q)
+        object.__setattr__(self, "test_force_n", force)
+        self._validate()
+
+    def _validate(self) -> None:
+        p = len(self.parameters)
+        if not isinstance(self.m, (int, np.integer)) or self.m < 1:
+            raise PlanningError(f"the number of experiments m must be a positive integer, got {self.m}")
+        if 3 * self.m < p:
+            need = -(-p // 3)
+            raise PlanningError(
+                f"m = {self.m} experiments give {3 * self.m} equations for {p} parameters "
+                f"({', '.join(self.parameters.names)}); use m >= {need}"
+            )
+        if self.test_q_rad.shape[-1] != 6:
+            raise PlanningError(f"test poses need 6 joint angles, got shape {self.test_q_rad.shape}")
+        if self.loaded and not 0.0 <= self.min_force_n <= self.max_force_n:
+            raise PlanningError(
+                f"min_force_n = {self.min_force_n} N must lie in [0, {self.max_force_n}] N "
+                f"(the load rating); lower it"
+            )
+        from testbed.planning.criterion import check_criterion
+
+        check_criterion(self.criterion)
+        probe = np.random.default_rng(0)
+        self.workcell.sample_configurations(
+            probe, FEASIBILITY_PROBE, loaded=self.loads_required, max_draws=FEASIBILITY_DRAWS
+        )
+
+    @functools.cached_property
+    def parameters(self) -> ParameterSet:
+        return self.scenario.parameter_set
+
+    @functools.cached_property
+    def chain(self) -> SerialChain:
+        return SerialChain.from_pinocchio(self.robot.pinocchio_model())
+
+    @functools.cached_property
+    def workcell(self) -> WorkCell:
+        return WorkCell(self.robot, self.chain, self.constraints, self.scenario.loads_required)
+
+    @property
+    def loaded(self) -> bool:
+        """Whether load magnitudes are free variables of the plan."""
+        return self.scenario.loaded
+
+    @property
+    def loads_required(self) -> bool:
+        return self.scenario.loaded and self.scenario.loads_required
+
+    @property
+    def max_force_n(self) -> float:
+        return float(min(self.scenario.max_force_n, self.constraints.max_force_n))
+
+    @property
+    def test_wrench(self) -> Wrench:
+        return Wrench(self.test_force_n, np.zeros_like(self.test_force_n))
+
+    def with_m(self, m: int) -> "PlanningProblem":
+        """The same problem with another number of experiments."""
+        return PlanningProblem(self.scenario, m, self.criterion, self.test_q_rad,
+                               self.test_force_n, self.constraints, self.min_force_n, self.robot)
+
+    def force_vectors(self, force_n: np.ndarray) -> np.ndarray:
+        """Load magnitudes (...,) [N] as force vectors (..., 3) pulling down, in [N]."""
+        return np.asarray(force_n, dtype=float)[..., None] * LOAD_DIRECTION
+
+    def sample_experiments(self, rng: np.random.Generator, n: int):
+        """``n`` random feasible experiments: configurations (n, 6) [rad] and loads (n,) [N].
+
+        Unloaded scenarios get zero loads. Where every experiment is loaded, configurations are
+        drawn with C3 binding and loads uniformly in [min_force_n, max_force_n]; otherwise
+        half of the configurations are drawn with C3 binding, the rest free, and those that meet
+        C3 carry a uniform load, the rest none.
+        """
+        q = self.workcell.sample_configurations(rng, n, loaded=self.loads_required)
+        force = np.zeros(n)
+        if self.loaded:
+            force = rng.uniform(max(self.min_force_n, 1.0), self.max_force_n, size=n)
+            if not self.loads_required:
+                # half of the experiments are drawn where a load may hang, so that the compliances
+                # are excited; the others keep a load only where C3 happens to hold
+                hang = rng.random(n) < 0.5
+                if hang.any():
+                    q[hang] = self.workcell.sample_configurations(rng, int(hang.sum()), True)
+                force = np.where(self.workcell.is_feasible(q, self.force_vectors(force)), force, 0.0)
+        return q, force
+
+    def is_feasible(self, q_rad: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+        """Whether each experiment meets every constraint, shape (...)."""
+        ok = self.workcell.is_feasible(q_rad, self.force_vectors(force_n))
+        if self.loaded:
+            f = np.asarray(force_n)
+            ok &= (f >= self.min_force_n - 1e-9) | ((not self.loads_required) & (f == 0.0))
+        return ok
