@@ -57,12 +57,15 @@
   <worldbody>
     <body name="base_link" childclass="kr270">
       <inertial pos="0 0 0.1" mass="300" diaginertia="20 20 30"/>
+      <geom class="visual_dark" type="box" size="0.5 0.5 0.02" pos="0 0 0.02"/>
       <geom class="visual_dark" type="cylinder" size="0.42 0.1" pos="0 0 0.1"/>
       <body name="link_1" pos="0 0 0.675">
         <inertial pos="0.1 0 -0.25" mass="400" diaginertia="35 40 30"/>
         <joint name="a1" class="a1"/>
         <geom class="visual" type="cylinder" size="0.4 0.09" pos="0 0 -0.385"/>
         <geom class="visual" type="box" size="0.3 0.26 0.2" pos="0.15 0 -0.15"/>
+        <geom class="visual_dark" type="cylinder" size="0.13 0.12" pos="0.25 -0.36 0" zaxis="0 1 0"/>
+        <geom class="visual" type="box" size="0.12 0.1 0.16" pos="-0.22 0 -0.05"/>
         <body name="link_2" pos="0.35 0 0">
           <inertial pos="0.5 0 0" mass="220" diaginertia="3 30 30"/>
           <joint name="a2" class="a2"/>
@@ -74,6 +77,10 @@
             <joint name="a3" class="a3"/>
             <geom class="visual" type="box" size="0.22 0.18 0.2" pos="0.05 -0.02 0"/>
             <geom class="visual" type="cylinder" size="0.17 0.2" pos="0.45 0 -0.041" zaxis="1 0 0"/>
+            <geom class="visual_dark" type="cylinder" size="0.11 0.14" pos="0.05 -0.26 0" zaxis="0 1 0"/>
+            <geom class="visual_dark" type="cylinder" size="0.07 0.12" pos="-0.26 0.08 0.08" zaxis="1 0 0"/>
+            <geom class="visual_dark" type="cylinder" size="0.07 0.12" pos="-0.26 -0.08 0.08" zaxis="1 0 0"/>
+            <geom class="visual_dark" type="cylinder" size="0.07 0.12" pos="-0.26 0 -0.08" zaxis="1 0 0"/>
             <body name="link_4" pos="1.2 0 -0.041">
               <inertial pos="-0.35 0 0" mass="80" diaginertia="1 4 4"/>
               <joint name="a4" class="a4"/>

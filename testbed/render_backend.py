@@ -1,0 +1,102 @@
+"""The offscreen OpenGL back-end for rendering: EGL, else OSMesa, else none (and a clear warning).
+
+MuJoCo's Python package picks its GL context class once, when ``mujoco`` is first imported, from
+``MUJOCO_GL``; the testbed has imported ``mujoco`` long before anything is drawn. So each candidate
+is probed in a short child process (a fresh import with ``MUJOCO_GL`` set, one tiny frame), and the
+context of the first that works is created here directly, whatever the parent process imported.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import os
+import subprocess
+import sys
+import warnings
+
+CANDIDATES = ("egl", "osmesa")
+# Values of MUJOCO_GL that a user may set to force a back-end, and the module holding its context.
+CONTEXT_MODULES = {"egl": "mujoco.egl", "osmesa": "mujoco.osmesa", "glfw": "mujoco.glfw"}
+PROBE_TIMEOUT_S = 60.0
+
+_PROBE = """
+import mujoco
+model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='0.1'/></worldbody></mujoco>")
+renderer = mujoco.Renderer(model, 8, 8)
+renderer.update_scene(mujoco.MjData(model))
+assert renderer.render().shape == (8, 8, 3)
+"""
+
+FIX_HINT = (
+    "install an offscreen OpenGL library (Debian/Ubuntu: apt-get install libegl1 for EGL, or "
+    "apt-get install libosmesa6 for OSMesa) or set MUJOCO_GL to a back-end that works here"
+)
+
+
+class RenderingUnavailableWarning(UserWarning):
+    """No offscreen OpenGL back-end works on this machine; images are skipped, nothing else."""
+
+
+def probe(backend: str) -> str | None:
+    """Try one back-end in a child process.
+
+    Returns:
+        None if it rendered a frame, else the last line of the child's error output.
+    """
+    env = dict(os.environ, MUJOCO_GL=backend)
+    try:
+        result = subprocess.run(
+            [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True,
+            timeout=PROBE_TIMEOUT_S, check=False,
+        )
+    except subprocess.TimeoutExpired:
+        return f"timed out after {PROBE_TIMEOUT_S:g} s"
+    if result.returncode == 0:
+        return None
+    lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else f"exit code {result.returncode}"
+
+
+@functools.lru_cache(maxsize=1)
+def offscreen_backend() -> str | None:
+    """The back-end this process renders with, chosen once; None (after a warning) if none works.
+
+    An explicit ``MUJOCO_GL`` is honoured as the only candidate; otherwise EGL, then OSMesa. The
+    choice is written to ``MUJOCO_GL`` so child processes (workers) use the same one.
+    """
+    requested = os.environ.get("MUJOCO_GL", "").strip().lower()
+    if requested and requested not in CONTEXT_MODULES:
+        _warn(f"MUJOCO_GL={requested!r} is not an offscreen back-end the testbed can use "
+              f"({', '.join(CONTEXT_MODULES)})")
+        return None
+    candidates = (requested,) if requested else CANDIDATES
+    failures = []
+    for backend in candidates:
+        error = probe(backend)
+        if error is None:
+            os.environ["MUJOCO_GL"] = backend
+            return backend
+        failures.append(f"{backend}: {error}")
+    _warn("no offscreen OpenGL back-end works (tried " + "; ".join(failures) + ")")
+    return None
+
+
+def gl_context(width: int, height: int):
+    """A current GL context of the chosen back-end, or None if rendering is unavailable.
+
+    Args:
+        width: Framebuffer width in [px].
+        height: Framebuffer height in [px].
+    """
+    backend = offscreen_backend()
+    if backend is None:
+        return None
+    context = importlib.import_module(CONTEXT_MODULES[backend]).GLContext(width, height)
+    context.make_current()
+    return context
+
+
+def _warn(reason: str) -> None:
+    warnings.warn(f"rendering skipped: {reason}; to get images, {FIX_HINT}",
+                  RenderingUnavailableWarning, stacklevel=3)
