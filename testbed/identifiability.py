@@ -1,0 +1,97 @@
+"""Can a plan identify its parameters? The information matrix checked before any solve.
+
+The information matrix M = Σ BᵢᵀBᵢ (seed eq. 10-11) mixes columns in [mm/mm], [mm/rad] and
+[mm per rad/(N*m)], ten orders of magnitude apart, so its raw condition number says more about units
+than about the plan. The testbed's scale-free measure is the condition number of the *Jacobi-scaled*
+information matrix D M D, D = diag(M)^-1/2 (unit diagonal; equivalently the square of the
+condition number of B with its columns normalised to unit length). It does not change when a
+parameter is rescaled (mm vs m, rad vs mrad), and it is reported with every plan.
+
+A plan that cannot see a parameter combination has a (near) null vector u of D M D; in physical
+parameters the combination is D u. The error names it in the scaled coefficients, which compare
+like with like: "k1" for a column of zeros, "0.71·theta6 − 0.71·d6" for two parameters that move
+the SMR alike.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from testbed.criteria import information_matrix
+from testbed.errors import IdentifiabilityError
+from testbed.parameters import ParameterSet, parameter_set
+
+MAX_CONDITION = 1e12  # largest condition number of D M D accepted (1e6 for column-normalised B)
+SHOWN_COEFFICIENT = 0.05  # smaller coefficients of a null combination are left out of its name
+
+
+def scaled_information(plan_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """D M D and D = diag(M)^-1/2 (1 where a column is zero), shapes (..., p, p) and (..., p)."""
+    info = information_matrix(np.asarray(plan_b, dtype=float))
+    diag = np.diagonal(info, axis1=-2, axis2=-1)
+    scale = 1.0 / np.sqrt(np.where(diag > 0, diag, 1.0))
+    return info * scale[..., :, None] * scale[..., None, :], scale
+
+
+def condition_number(plan_b: np.ndarray) -> np.ndarray:
+    """Scale-free condition number of a plan: cond(D M D), shape (...); ``inf`` when singular."""
+    scaled, _ = scaled_information(plan_b)
+    eig = np.linalg.eigvalsh(scaled)
+    with np.errstate(divide="ignore"):
+        cond = eig[..., -1] / eig[..., 0]
+    return np.where(eig[..., 0] > eig[..., -1] * np.finfo(float).eps, cond, np.inf)
+
+
+def check_identifiability(plan_b: np.ndarray, parameters, max_condition: float = MAX_CONDITION):
+    """Raise unless one plan's information matrix is well enough conditioned; return cond(D M D).
+
+    Args:
+        plan_b: The plan's observation matrices, shape (m, 3, p) (or any (..., 3, p) of one plan).
+        parameters: The parameter set of the columns.
+        max_condition: Largest accepted condition number of the Jacobi-scaled information matrix.
+
+    Raises:
+        IdentifiabilityError: naming every parameter combination the plan cannot see, with what to
+            do about it.
+    """
+    params = parameter_set(parameters)
+    plan_b = np.asarray(plan_b, dtype=float).reshape(-1, 3, len(params))
+    scaled, _ = scaled_information(plan_b)
+    diag = np.diagonal(information_matrix(plan_b))
+    dead = diag <= 0
+    eig, vec = np.linalg.eigh(scaled)
+    top = eig[-1]
+    weak = eig < top / max_condition
+    cond = top / eig[0] if eig[0] > top * np.finfo(float).eps else np.inf
+    if not (np.any(dead) or np.any(weak)):
+        return float(cond)
+    combinations = [name for name, d in zip(params.names, dead, strict=True) if d]
+    for i in np.flatnonzero(weak):
+        u = vec[:, i]
+        if np.any(np.abs(u[dead]) > 0.5):  # the eye() entries of zero columns: already named
+            continue
+        combinations.append(combination_name(u, params))
+    raise IdentifiabilityError(
+        f"the plan of {len(plan_b)} experiments cannot identify {', '.join(params.names)}: its "
+        f"Jacobi-scaled information matrix has condition number {cond:.3g} (limit "
+        f"{max_condition:.3g}); it does not see {'; '.join(combinations)}. Add poses (or loads) "
+        f"that move the SMR through these parameters, or drop them from the parameter set"
+    )
+
+
+def combination_name(u: np.ndarray, parameters: ParameterSet) -> str:
+    """Name a direction in scaled parameter space, e.g. ``"0.71·theta6 − 0.71·d6"`` or ``"k1"``."""
+    params = parameter_set(parameters)
+    u = np.asarray(u, dtype=float)
+    u = u / np.linalg.norm(u)
+    order = [i for i in np.argsort(-np.abs(u)) if abs(u[i]) >= SHOWN_COEFFICIENT]
+    if u[order[0]] < 0:
+        u = -u
+    if len(order) == 1:
+        return params.names[order[0]]
+    terms = []
+    for n, i in enumerate(order):
+        sign = "" if n == 0 else (" + " if u[i] > 0 else " − ")
+        value = abs(u[i]) if n else u[i]
+        terms.append(f"{sign}{value:.2f}·{params.names[i]}")
+    return "".join(terms)
