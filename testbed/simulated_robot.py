@@ -63,6 +63,13 @@ class SimulatedRobot:
         if method == "statics":
             return self._statics.solve(experiments.q_rad, wrench)
         if method == "settle":
+            rigid = [f"a{j + 1}" for j in np.flatnonzero(self.truth.compliances_rad_per_nm == 0)]
+            if rigid:
+                raise InputError(
+                    f"the physics settle cannot hold a rigid joint ({', '.join(rigid)} has "
+                    f"compliance 0, an infinite servo gain); use the static solve, or give the "
+                    f"joint a small compliance"
+                )
             if self._settle is None:
                 self._settle = PhysicsSettle(self.model)
             return self._settle.settle(experiments.q_rad, wrench)

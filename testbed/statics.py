@@ -166,6 +166,22 @@ class StaticSolver:
             f"(reduce it, or check the compliances)"
         )
 
+    def load_stiffness(self, qpos_rad, wrench) -> np.ndarray:
+        """∂τ/∂q of a wrench held at the site, at joint coordinates ``qpos_rad`` (6,).
+
+        Args:
+            qpos_rad: Shape (6,), MuJoCo joint coordinates, in [rad].
+            wrench: Shape (6,), ``(F [N], M [N*m])`` at the site, base frame.
+
+        Returns:
+            Shape (6, 6), entry [j, k] = ∂τ_j/∂q_k, in [N*m/rad].
+        """
+        self._data.qpos[:] = qpos_rad
+        mujoco.mj_kinematics(self.model, self._data)
+        mujoco.mj_comPos(self.model, self._data)
+        mujoco.mj_jacSite(self.model, self._data, self._jacp, self._jacr, self._site)
+        return self._load_stiffness(np.asarray(wrench, dtype=float))
+
     def _load_stiffness(self, w: np.ndarray) -> np.ndarray:
         """∂τ/∂q of the external wrench at the current kinematics, shape (6, 6), in [N*m/rad]."""
         z = self._data.xaxis  # joint axes in the base frame (one joint per body here)
