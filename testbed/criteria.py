@@ -96,3 +96,149 @@ def _scaled_cholesky(info: np.ndarray):
     ok = ok & (smallest > SINGULAR_EIGENVALUE)
     scaled = np.where(ok[..., None, None], scaled, np.eye(p))
     return scale, np.linalg.cholesky(scaled), ok
+
+
+# --- Classical criteria, for comparison with ρ0 -------------------------------------------------
+#
+# Each takes ``plan_b`` (..., m, 3, p) and returns one value per plan, shape (...). The
+# information-matrix criteria (D, A, E) work on the Jacobi-scaled matrix D M D (unit diagonal) so
+# that they do not depend on the parameters' units; the condition number and the observability
+# indices work on the singular values σ1 ≥ … ≥ σp of the stacked B (3m x p), raw as in their
+# sources, or of B with unit-norm columns when ``scaled=True``. Raw, they depend on the units (mm vs
+# rad vs rad/(N*m)): that is one of the seed's arguments for ρ0. ``CRITERIA`` maps each name to its
+# function and the direction a planner should go ("min" or "max").
+
+
+def d_optimality(plan_b: np.ndarray) -> np.ndarray:
+    """D-optimality: log det M, larger is better; ``-inf`` for a singular plan.
+
+    log det M = log det(D M D) − 2 Σ log Dᵢᵢ, computed that way for accuracy. A change of units
+    adds a constant, so the ranking of plans is unit-free. Source: Kiefer & Wolfowitz (1959);
+    in robot calibration e.g. Daney, Papegay & Madeline (2005).
+    """
+    info = information_matrix(np.asarray(plan_b, dtype=float))
+    scaled, scale = _jacobi_scaled(info)
+    sign, logdet = np.linalg.slogdet(scaled)
+    value = logdet + 2.0 * np.sum(np.log(1.0 / scale), axis=-1)
+    ok = (sign > 0) & np.all(np.diagonal(info, axis1=-2, axis2=-1) > 0, axis=-1)
+    return np.where(ok, value, -np.inf)
+
+
+def a_optimality(plan_b: np.ndarray) -> np.ndarray:
+    """A-optimality: trace((D M D)⁻¹) of the Jacobi-scaled information matrix, smaller is better.
+
+    The sum of the parameters' variance inflation factors (σ² = 1, unit-free; ≥ p, equal for
+    orthogonal columns). ``inf`` for a singular plan. Source: Atkinson & Donev (1992), the
+    "covariance norm" the seed's Section 2 refers to.
+    """
+    scaled, _ = _jacobi_scaled(information_matrix(np.asarray(plan_b, dtype=float)))
+    eig = np.linalg.eigvalsh(scaled)
+    ok = eig[..., 0] > SINGULAR_EIGENVALUE * eig[..., -1]
+    return np.where(ok, np.sum(1.0 / np.where(ok[..., None], eig, 1.0), axis=-1), np.inf)
+
+
+def e_optimality(plan_b: np.ndarray) -> np.ndarray:
+    """E-optimality: λ_min(D M D) of the Jacobi-scaled information matrix, larger is better.
+
+    Unit-free, in (0, 1]. Source: Atkinson & Donev (1992); in calibration Zhuang, Wang & Roth
+    (1994).
+    """
+    scaled, _ = _jacobi_scaled(information_matrix(np.asarray(plan_b, dtype=float)))
+    return np.maximum(np.linalg.eigvalsh(scaled)[..., 0], 0.0)
+
+
+def condition_number(plan_b: np.ndarray, scaled: bool = True) -> np.ndarray:
+    """Condition number σ1/σp of the stacked B, smaller is better; ``inf`` when singular.
+
+    With ``scaled`` (default) B's columns are normalised, so this is the square root of the
+    scale-free conditioning of :mod:`testbed.identifiability`. Source: Zhuang, Wang & Roth (1994),
+    minimised by a genetic algorithm in Zhuang (1996) (seed, Introduction).
+    """
+    sv = singular_values(plan_b, scaled)
+    with np.errstate(divide="ignore"):
+        return np.where(sv[..., -1] > 0, sv[..., 0] / sv[..., -1], np.inf)
+
+
+def observability_o1(plan_b: np.ndarray, scaled: bool = False) -> np.ndarray:
+    """O1 = (σ1 σ2 ⋯ σp)^(1/p) / √m, larger is better (m experiments).
+
+    Source: Borm & Menq (1991), "Determination of optimal measurement configurations for robot
+    calibration based on observability measure", Int. J. Robotics Research 10(1).
+    """
+    sv = singular_values(plan_b, scaled)
+    m = np.asarray(plan_b).shape[-3]
+    with np.errstate(divide="ignore"):
+        geo = np.exp(np.mean(np.log(sv), axis=-1))
+    return geo / np.sqrt(m)
+
+
+def observability_o2(plan_b: np.ndarray, scaled: bool = False) -> np.ndarray:
+    """O2 = σp / σ1, the inverse condition number, larger is better.
+
+    Source: Driels & Pathre (1990), "Significance of observation strategy on the design of robot
+    calibration experiments", J. Robotic Systems 7(2).
+    """
+    sv = singular_values(plan_b, scaled)
+    return sv[..., -1] / sv[..., 0]
+
+
+def observability_o3(plan_b: np.ndarray, scaled: bool = False) -> np.ndarray:
+    """O3 = σp, the minimum singular value, larger is better.
+
+    Source: Nahvi, Hollerbach & Hayward (1994), "Calibration of a parallel robot using multiple
+    kinematic closed loops", IEEE ICRA.
+    """
+    return singular_values(plan_b, scaled)[..., -1]
+
+
+def observability_o4(plan_b: np.ndarray, scaled: bool = False) -> np.ndarray:
+    """O4 = σp² / σ1, the noise amplification index, larger is better.
+
+    Source: Nahvi & Hollerbach (1996), "The noise amplification index for optimal pose selection
+    in robot calibration", IEEE ICRA.
+    """
+    sv = singular_values(plan_b, scaled)
+    return sv[..., -1] ** 2 / sv[..., 0]
+
+
+def observability_o5(plan_b: np.ndarray, scaled: bool = False) -> np.ndarray:
+    """O5 = 1 / Σ (1/σᵢ), larger is better; 0 when singular.
+
+    Source: Sun & Hollerbach (2008), "Observability index selection for robot calibration", IEEE
+    ICRA.
+    """
+    sv = singular_values(plan_b, scaled)
+    with np.errstate(divide="ignore"):
+        return 1.0 / np.sum(1.0 / sv, axis=-1)
+
+
+def singular_values(plan_b: np.ndarray, scaled: bool = False) -> np.ndarray:
+    """σ1 ≥ … ≥ σp of the stacked B (3m x p), optionally with unit-norm columns, shape (..., p)."""
+    plan_b = np.asarray(plan_b, dtype=float)
+    rows = plan_b.reshape(plan_b.shape[:-3] + (-1, plan_b.shape[-1]))
+    if scaled:
+        norm = np.linalg.norm(rows, axis=-2, keepdims=True)
+        rows = rows / np.where(norm > 0, norm, 1.0)
+    return np.linalg.svd(rows, compute_uv=False)
+
+
+def _jacobi_scaled(info: np.ndarray):
+    diag = np.diagonal(info, axis1=-2, axis2=-1)
+    scale = 1.0 / np.sqrt(np.where(diag > 0, diag, 1.0))
+    return info * scale[..., :, None] * scale[..., None, :], scale
+
+
+CRITERIA: dict[str, tuple] = {
+    "rho0": (rho0_mm, "min"),
+    "d_optimality": (d_optimality, "max"),
+    "a_optimality": (a_optimality, "min"),
+    "e_optimality": (e_optimality, "max"),
+    "condition_number": (condition_number, "min"),
+    "o1": (observability_o1, "max"),
+    "o2": (observability_o2, "max"),
+    "o3": (observability_o3, "max"),
+    "o4": (observability_o4, "max"),
+    "o5": (observability_o5, "max"),
+}
+"""Name -> (function, "min" | "max"). ``rho0`` also needs the test pose's B and σ; the others take
+the plan's B alone."""
