@@ -218,7 +218,7 @@ def render_experiments(experiments: ExperimentSet, out_dir: str | Path,
     return paths
 
 
-def render_model_png(path: str | Path, width: int = 1280, height: int = 960,
+def render_model_png(path: str | Path, width: int = 1024, height: int = 768,
                      scene_path: Path = KR270_SCENE) -> Path | None:
     """The model's picture (menagerie's ``<model>.png``): the scene at the ``home`` keyframe.
 
@@ -226,7 +226,7 @@ def render_model_png(path: str | Path, width: int = 1280, height: int = 960,
         ``path``, or None if no offscreen back-end works.
     """
     with SnapshotRenderer(width, height, scene_path,
-                          View(azimuth_deg=-130.0, elevation_deg=-12.0, margin=0.85)) as renderer:
+                          View(azimuth_deg=-120.0, elevation_deg=-15.0, margin=0.8)) as renderer:
         if not renderer.available:
             return None
         home = renderer.model.keyframe("home").qpos

@@ -67,7 +67,8 @@ def test_test_pose_marker_appears_green_where_the_test_pose_puts_the_smr(rendere
     marked = renderer.render(POSE, marker_m=marker)
     changed = _changed(marked, plain)
     assert changed.sum() > 5
-    r, g, b = marked[changed].astype(float).mean(axis=0)
+    # The marker is translucent: what it adds to the pixels behind it is green.
+    r, g, b = (marked[changed].astype(float) - plain[changed]).mean(axis=0)
     assert g > r and g > b
 
 
