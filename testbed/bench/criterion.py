@@ -1,0 +1,92 @@
+"""``python -m testbed.bench criterion``: ρ0 evaluations per second, and a 1,000-trial validation.
+
+1. ρ0 (seed eq. 14) of random ``paper9`` plans of m = 12 experiments at the test pose, on one
+   core, batched: the chain's forward kinematics, B for every plan pose and the Cholesky solve of
+   the plan's scaled information matrix, in chunks of a few thousand configurations (the chain
+   runs about twice as fast in cache-sized chunks). Target: ≥ 20,000 plans/s (the seed's random
+   search of 10,000 plans then takes half a second against its 1.7 minutes).
+2. The wall time of a 1,000-trial Monte-Carlo validation of a 12-experiment ``combined`` plan
+   (a seeded feasible random plan), without the one-off MuJoCo simulation of the truth.
+   Target: ≤ 10 s on one core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+
+def main(argv: list[str] | None = None) -> int:
+    from testbed.bench.single_core import pin_one_core
+
+    pin_one_core()
+    parser = argparse.ArgumentParser(prog="python -m testbed.bench criterion")
+    parser.add_argument("--plans", type=int, default=20_000, help="plans for the rho0 rate")
+    parser.add_argument("--chunk", type=int, default=4096, help="configurations per numpy pass")
+    parser.add_argument("--trials", type=int, default=1000, help="Monte-Carlo trials")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+
+    import numpy as np
+
+    from testbed.criteria import rho0_mm
+    from testbed.estimator_model import EstimatorModel
+    from testbed.montecarlo import validate_plan
+    from testbed.observation import observation_matrix
+    from testbed.random_plans import best_random_plan
+    from testbed.robot_model import load_robot
+    from testbed.scenarios import get_scenario
+    from testbed.simulated_robot import SimulatedRobot
+    from testbed.tracker import LaserTracker
+    from testbed.truth import TrueRobot
+
+    rng = np.random.default_rng(args.seed)
+    robot = load_robot()
+    geometric = get_scenario("geometric")
+    model = EstimatorModel.nominal(geometric.parameter_set, robot)
+    m = 12
+    plans_per_chunk = max(1, args.chunk // m)
+    q = robot.random_configurations(rng, args.plans * m).reshape(args.plans, m, 6)
+    test_b = observation_matrix(model.chain.forward(geometric.test_pose_rad[None]), None,
+                                model.parameters)
+    sigma = geometric.sigma_mm
+
+    def rho0_of_all():
+        out = np.empty(args.plans)
+        for s in range(0, args.plans, plans_per_chunk):
+            block = q[s : s + plans_per_chunk]
+            pose = model.chain.forward(block.reshape(-1, 6))
+            plan_b = observation_matrix(pose, None, model.parameters).reshape(block.shape[:2] + (
+                3, len(model.parameters)))
+            out[s : s + plans_per_chunk] = rho0_mm(plan_b, test_b, sigma)
+        return out
+
+    rho0_of_all()  # warm-up
+    start = time.perf_counter()
+    values = rho0_of_all()
+    elapsed = time.perf_counter() - start
+    finite = values[np.isfinite(values)]
+    print("rho0 of random paper9 plans, m = 12, one core (kinematics + B + criterion)")
+    print(f"  {args.plans / elapsed:12,.0f} plans/s  ({args.plans} plans in {elapsed:.3f} s, "
+          f"chunks of {plans_per_chunk * m} configurations; target >= 20,000)")
+    print(f"  rho0 over these unconstrained plans: min {finite.min():.4f} mm, median "
+          f"{np.median(finite):.4f} mm")
+
+    combined = get_scenario("combined")
+    plan = best_random_plan(combined, m, np.random.default_rng(args.seed), draws=100, robot=robot)
+    truth = TrueRobot.draw(np.random.default_rng(args.seed), combined.truth, robot)
+    start = time.perf_counter()
+    result = validate_plan(plan, combined, SimulatedRobot(truth, robot),
+                           LaserTracker(combined.sigma_mm), trials=args.trials, seed=args.seed,
+                           robot=robot)
+    total = time.perf_counter() - start
+    print(f"Monte-Carlo validation, combined scenario, m = {m} "
+          f"({int(plan.wrench.force_magnitude_n().astype(bool).sum())} loaded), "
+          f"{args.trials} trials, one core")
+    print(f"  {result.time_s:.2f} s for the trials ({total:.2f} s with the truth simulation and "
+          f"setup; target <= 10 s); {result.frame['iterations'].mean():.1f} Gauss-Newton "
+          f"iterations on average")
+    print(f"  rho0 predicted {result.predicted_rho0_mm:.5f} mm, empirical "
+          f"{result.empirical_rho0_mm:.5f} mm [{result.ci_low_mm:.5f}, {result.ci_high_mm:.5f}], "
+          f"ratio {result.ratio:.4f}")
+    return 0
