@@ -1,0 +1,96 @@
+"""Exchange algorithm (Fedorov 1972; Mitchell's DETMAX 1974): the classical design-of-experiments
+answer, beyond the seed, for comparison.
+
+A large pool of feasible experiments is drawn once per plan (from the first stream of the seed)
+and their observation matrices B are computed once. A start is m random pool members; the
+algorithm then sweeps the plan's positions, replacing each experiment by the pool member that
+lowers the criterion most (every candidate evaluated in one batch, from the precomputed B only,
+without kinematics), until a full sweep improves nothing. Repeated experiments are allowed, as in
+the seed's Section 3.4. Loaded experiments in the pool carry the full rated load, the most
+informative one. Works with every criterion of the registry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from testbed.executors import spawn_streams
+from testbed.planning.criterion import criterion_values
+from testbed.planning.objective import Objective
+from testbed.planning.planners.planner import (
+    Candidate,
+    Planner,
+    TaskRunner,
+    finish,
+    require_positive,
+    task_sizes,
+)
+
+CANDIDATE_CHUNK = 4096  # candidates per batched criterion evaluation
+
+
+@dataclass(frozen=True)
+class Exchange(Planner):
+    """Settings: ``starts`` random starting plans, ``pool`` feasible experiments, at most
+    ``sweeps`` sweeps per start, ``starts_per_task``."""
+
+    name = "exchange"
+    budget_setting = "starts"
+    starts: int = 20
+    pool: int = 5_000
+    sweeps: int = 10
+    starts_per_task: int = 5
+
+    def __post_init__(self):
+        require_positive(self.name, starts=self.starts, pool=self.pool, sweeps=self.sweeps,
+                         starts_per_task=self.starts_per_task)
+
+    def plan(self, problem, seed, executor=None, progress=None):
+        pool_stream, start_stream = spawn_streams(seed, 2)
+        q, force = problem.sample_experiments(np.random.default_rng(pool_stream), self.pool)
+        if problem.loaded:
+            force = np.where(force > 0, problem.max_force_n, 0.0)
+        pool_b = Objective(problem).observation(q, force)
+        sizes = task_sizes(self.starts, self.starts_per_task)
+        tasks = [(problem, q, force, pool_b, n, self.sweeps, stream)
+                 for n, stream in zip(sizes, spawn_streams(start_stream, len(sizes)))]
+        runner = TaskRunner(executor, progress)
+        return finish(problem, self, seed, runner.run(_exchange_task, tasks), runner)
+
+
+def _exchange_task(task) -> Candidate:
+    problem, pool_q, pool_f, pool_b, n, sweeps, stream = task
+    rng = np.random.default_rng(stream)
+    objective = Objective(problem)
+    m, size = problem.m, len(pool_q)
+
+    def values(b):
+        return criterion_values(problem.criterion, b, objective.test_b, objective.sigma_mm)
+
+    finals, plans, evaluations = [], [], 0
+    for _ in range(n):
+        chosen = rng.integers(0, size, size=m)
+        value = float(values(pool_b[chosen][None])[0])
+        evaluations += 1
+        for _ in range(sweeps):
+            improved = False
+            for position in range(m):
+                scores = np.empty(size)
+                for start in range(0, size, CANDIDATE_CHUNK):
+                    candidates = np.arange(start, min(start + CANDIDATE_CHUNK, size))
+                    trial = np.broadcast_to(chosen, (len(candidates), m)).copy()
+                    trial[:, position] = candidates
+                    scores[candidates] = values(pool_b[trial])
+                evaluations += size
+                best = int(np.argmin(scores))
+                if scores[best] < value * (1 - 1e-12):
+                    chosen[position], value, improved = best, float(scores[best]), True
+            if not improved:
+                break
+        finals.append(value)
+        plans.append(chosen.copy())
+    best = int(np.argmin(finals))
+    return Candidate(pool_q[plans[best]], pool_f[plans[best]], finals[best], evaluations,
+                     np.array(finals))

@@ -1,0 +1,118 @@
+"""Genetic algorithm (seed Section 3, algorithm (iii)): population 50, 20 generations, 100 runs.
+
+Each run is one task. Genes are the joint angles (and loads) themselves, as in the seed's Matlab
+``ga`` on 6 m variables; the operators follow that tool's defaults:
+
+- elitism: the ``elite`` best plans pass unchanged;
+- selection: tournaments of ``tournament`` plans;
+- scattered crossover at the level of experiments (each child experiment is one parent's) with
+  probability ``crossover``, so that the feasible poses are recombined whole;
+- Gaussian mutation of each experiment with probability ``mutation``, of standard deviation
+  ``mutation_scale`` of the joint ranges (and of the load rating), shrinking linearly to zero
+  over the generations;
+- repair: a mutated experiment that violates a constraint reverts to its parent's, which was
+  feasible, so every member of every generation is feasible.
+
+The criterion is any of the criteria registry (values computed by kinematics, no pool).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from testbed.executors import spawn_streams
+from testbed.planning.objective import Objective
+from testbed.planning.planners.planner import (
+    Candidate,
+    Planner,
+    TaskRunner,
+    finish,
+    require_positive,
+)
+
+
+@dataclass(frozen=True)
+class Evolution:
+    """GA settings of one run (the seed's population 50 over 20 generations)."""
+
+    population: int = 50
+    generations: int = 20
+    elite: int = 3
+    tournament: int = 3
+    crossover: float = 0.8
+    mutation: float = 0.2
+    mutation_scale: float = 0.1
+
+
+@dataclass(frozen=True)
+class GeneticAlgorithm(Planner):
+    """Settings: ``runs`` independent GA runs (the seed's 100), each with ``evolution``."""
+
+    name = "genetic"
+    budget_setting = "runs"
+    runs: int = 100
+    evolution: Evolution = Evolution()
+
+    def __post_init__(self):
+        require_positive(self.name, runs=self.runs, population=self.evolution.population,
+                         generations=self.evolution.generations)
+
+    def plan(self, problem, seed, executor=None, progress=None):
+        runner = TaskRunner(executor, progress)
+        return finish(problem, self, seed, run_genetic(problem, self, seed, runner), runner)
+
+
+def run_genetic(problem, planner: GeneticAlgorithm, seed, runner: TaskRunner) -> list:
+    """Every run's candidate (its best member), in run order."""
+    tasks = [(problem, stream, planner.evolution) for stream in spawn_streams(seed, planner.runs)]
+    return runner.run(genetic_task, tasks)
+
+
+def genetic_task(task) -> Candidate:
+    problem, stream, evo = task
+    rng = np.random.default_rng(stream)
+    objective = Objective(problem)
+    m, size = problem.m, evo.population
+    q, force = problem.sample_experiments(rng, size * m)
+    q, force = q.reshape(size, m, 6), force.reshape(size, m)
+    values = objective.values(q, force)
+    span = problem.robot.upper_rad - problem.robot.lower_rad
+    for generation in range(evo.generations):
+        order = np.argsort(values, kind="stable")
+        n_child = size - evo.elite
+        parents = _tournament(rng, values, 2 * n_child, evo.tournament).reshape(n_child, 2)
+        take_second = (rng.random((n_child, m)) < 0.5) & (rng.random((n_child, 1)) < evo.crossover)
+        pick = np.where(take_second, parents[:, 1:2], parents[:, 0:1])
+        child_q = q[pick, np.arange(m)]
+        child_f = force[pick, np.arange(m)]
+        shrink = 1.0 - generation / evo.generations
+        mutate = rng.random((n_child, m)) < evo.mutation
+        noise = rng.normal(size=(n_child, m, 6)) * (evo.mutation_scale * shrink * span)
+        new_q = np.clip(child_q + mutate[..., None] * noise, problem.robot.lower_rad,
+                        problem.robot.upper_rad)
+        new_f = child_f
+        if problem.loaded:
+            load_noise = rng.normal(size=(n_child, m)) * evo.mutation_scale * shrink
+            new_f = np.clip(child_f + mutate * load_noise * problem.max_force_n,
+                            problem.min_force_n, problem.max_force_n)
+            if not problem.loads_required:
+                new_f = np.where(child_f == 0.0, 0.0, new_f)
+        keep = mutate & problem.is_feasible(new_q, new_f)
+        child_q = np.where(keep[..., None], new_q, child_q)
+        child_f = np.where(keep, new_f, child_f)
+        elite = order[: evo.elite]
+        q = np.concatenate([q[elite], child_q])
+        force = np.concatenate([force[elite], child_f])
+        values = np.concatenate([values[elite], objective.values(child_q, child_f)])
+    best = int(np.argmin(values))
+    evaluations = size + evo.generations * (size - evo.elite)
+    return Candidate(q[best], force[best], float(values[best]), evaluations,
+                     np.array([values[best]]))
+
+
+def _tournament(rng, values, n, size):
+    """Indices of ``n`` tournament winners (least value among ``size`` random members)."""
+    entrants = rng.integers(0, len(values), size=(n, size))
+    return entrants[np.arange(n), np.argmin(values[entrants], axis=1)]

@@ -1,0 +1,146 @@
+"""Multistart gradient search (seed Section 3, algorithm (ii)), all starts of a task at once.
+
+Instead of one scipy call per start, every start of a task is a row of one batch, descended
+together by projected Adam on f = log ρ0² + w·penalty with the analytic gradient of
+:class:`~testbed.planning.objective.Objective`:
+
+- joint angles (C1) and load magnitudes (C2) are clipped to their boxes after every step;
+- the nonlinear constraints (C3 tilt, C4 height/radius/box) enter as a quadratic penalty whose
+  weight w grows geometrically over the iterations;
+- the step size decays on a cosine schedule over a fixed number of iterations;
+- each start keeps the best *feasible* plan it visited (its start is feasible, so there is one):
+  every returned plan satisfies all constraints exactly, without a separate repair step.
+
+The log makes the search scale-free: ρ0² spans orders of magnitude between starts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from testbed.errors import PlanningError
+from testbed.executors import spawn_streams
+from testbed.planning.criterion import RHO0
+from testbed.planning.objective import Objective
+from testbed.planning.planners.planner import (
+    Candidate,
+    Planner,
+    TaskRunner,
+    finish,
+    require_positive,
+    task_sizes,
+)
+
+
+@dataclass(frozen=True)
+class Descent:
+    """Settings of the batched projected Adam descent.
+
+    Attributes:
+        iterations: Gradient steps per start (each one criterion + gradient evaluation).
+        step_rad: Initial Adam step of the joint angles, in [rad]; decays to ``final_fraction``.
+        final_fraction: Last step as a fraction of the first.
+        penalty_start, penalty_end: Weight of the constraint penalty at the first and last step.
+    """
+
+    iterations: int = 300
+    step_rad: float = 0.02
+    final_fraction: float = 0.01
+    penalty_start: float = 1.0
+    penalty_end: float = 1000.0
+
+
+def descend(problem, q_rad: np.ndarray, force_n: np.ndarray, descent: Descent):
+    """Descend every start of a batch; the best feasible plan each start visited.
+
+    Args:
+        q_rad: Feasible starting plans, shape (S, m, 6), in [rad].
+        force_n: Their loads, shape (S, m), in [N].
+
+    Returns:
+        ``(q (S, m, 6), force (S, m), rho0_mm (S,), evaluations)``.
+    """
+    objective = Objective(problem)
+    lower, upper = problem.robot.lower_rad, problem.robot.upper_rad
+    f_max = max(problem.max_force_n, 1e-9)
+    q = np.clip(np.array(q_rad, dtype=float), lower, upper)
+    s = np.array(force_n, dtype=float) / f_max  # loads scaled to [0, 1]
+    best_q, best_s = q.copy(), s.copy()
+    best = np.full(q.shape[0], np.inf)
+    moments = [np.zeros_like(q), np.zeros_like(q), np.zeros_like(s), np.zeros_like(s)]
+    beta1, beta2, eps = 0.9, 0.999, 1e-12
+    n = descent.iterations
+    for it in range(n + 1):
+        frac = it / max(n, 1)
+        weight = descent.penalty_start * (descent.penalty_end / descent.penalty_start) ** frac
+        _, dq, ds, rho2, feasible = objective.search_terms(q, s * f_max, weight)
+        better = feasible & (rho2 < best)
+        best = np.where(better, rho2, best)
+        best_q[better], best_s[better] = q[better], s[better]
+        if it == n:
+            break
+        step = descent.step_rad * (descent.final_fraction + (1 - descent.final_fraction)
+                                   * 0.5 * (1 + np.cos(np.pi * frac)))
+        q = np.clip(q - step * _adam(moments[0], moments[1], dq, it, beta1, beta2, eps),
+                    lower, upper)
+        if problem.loaded:
+            ds = ds * f_max
+            s = np.clip(s - step * _adam(moments[2], moments[3], ds, it, beta1, beta2, eps),
+                        0.0, 1.0)
+    return best_q, best_s * f_max, np.sqrt(best), q.shape[0] * (n + 1)
+
+
+def _adam(m1, m2, grad, it, beta1, beta2, eps):
+    """One Adam direction (updates the moment estimates in place)."""
+    m1 *= beta1
+    m1 += (1 - beta1) * grad
+    m2 *= beta2
+    m2 += (1 - beta2) * grad * grad
+    m_hat = m1 / (1 - beta1 ** (it + 1))
+    v_hat = m2 / (1 - beta2 ** (it + 1))
+    return m_hat / (np.sqrt(v_hat) + eps)
+
+
+def require_rho0(problem, planner: str) -> None:
+    if problem.criterion != RHO0:
+        raise PlanningError(
+            f"{planner} follows the analytic gradient of rho0 only, not '{problem.criterion}'; "
+            f"use --criterion rho0, or the random, genetic or exchange planner for other criteria"
+        )
+
+
+@dataclass(frozen=True)
+class MultistartGradient(Planner):
+    """Settings: ``starts`` (the seed's 5,000), ``starts_per_task``, and the descent's."""
+
+    name = "gradient"
+    budget_setting = "starts"
+    starts: int = 5_000
+    starts_per_task: int = 250
+    descent: Descent = Descent()
+
+    def __post_init__(self):
+        require_positive(self.name, starts=self.starts, starts_per_task=self.starts_per_task,
+                         iterations=self.descent.iterations)
+
+    def plan(self, problem, seed, executor=None, progress=None):
+        require_rho0(problem, self.name)
+        sizes = task_sizes(self.starts, self.starts_per_task)
+        streams = spawn_streams(seed, len(sizes))
+        tasks = [(problem, n, None, stream, self.descent) for n, stream in zip(sizes, streams)]
+        runner = TaskRunner(executor, progress)
+        return finish(problem, self, seed, runner.run(gradient_task, tasks), runner)
+
+
+def gradient_task(task) -> Candidate:
+    """Descend ``n`` random starts (or the given starts ``(q, force)``) of one task."""
+    problem, n, starts, stream, descent = task
+    if starts is None:
+        rng = np.random.default_rng(stream)
+        q, force = problem.sample_experiments(rng, n * problem.m)
+        starts = q.reshape(n, problem.m, 6), force.reshape(n, problem.m)
+    q, force, rho0, evaluations = descend(problem, starts[0], starts[1], descent)
+    best = int(np.argmin(rho0))
+    return Candidate(q[best], force[best], float(rho0[best]), evaluations, rho0)

@@ -1,0 +1,176 @@
+"""The planner interface, and what every planner shares: running tasks and building the Plan.
+
+A planner is a frozen dataclass of its settings (the paper's values as defaults) with one method,
+:meth:`Planner.plan`. It splits its budget into a fixed number of tasks, each with its own
+``SeedSequence`` child, runs them on an executor and keeps the best result, so that a plan depends
+on the seed only — not on the executor or the number of workers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+import pandas as pd
+
+from testbed.errors import PlanningError
+from testbed.executors import Executor, make_executor
+from testbed.experiment_set import ExperimentSet
+from testbed.planning.objective import Objective
+from testbed.planning.plan import HISTORY_COLUMNS, Plan
+from testbed.planning.problem import PlanningProblem
+from testbed.wrench import Wrench
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """The best plan of one task: configurations (m, 6) [rad], loads (m,) [N], its value, the
+    evaluations it cost and the values of every run/start/plan the task tried (``outcomes``)."""
+
+    q_rad: np.ndarray
+    force_n: np.ndarray
+    value: float
+    evaluations: int
+    outcomes: np.ndarray
+
+
+class Planner(ABC):
+    """Chooses the experiments of a planning problem.
+
+    Class attributes:
+        name: Registry name (``python -m testbed plan --planner NAME``).
+        budget_setting: The setting that ``--budget`` sets.
+    """
+
+    name: ClassVar[str]
+    budget_setting: ClassVar[str]
+
+    @abstractmethod
+    def plan(self, problem: PlanningProblem, seed: int, executor: Executor | None = None,
+             progress=None) -> Plan:
+        """The best plan found for ``problem`` from ``seed``.
+
+        Args:
+            problem: The planning problem.
+            seed: Seed of every random choice; the plan depends on it only.
+            executor: Where tasks run; None runs them serially.
+            progress: Optional tqdm-like object (``reset(total=)``, ``update(n)``).
+        """
+
+    def settings(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def with_budget(self, budget: int) -> "Planner":
+        """The same planner with its main budget (``budget_setting``) replaced."""
+        return dataclasses.replace(self, **{self.budget_setting: budget})
+
+
+def require_positive(planner: str, **settings) -> None:
+    """Raise a PlanningError for a setting (budget, size, count) that is not a positive integer."""
+    for key, value in settings.items():
+        if not isinstance(value, (int, np.integer)) or value < 1:
+            raise PlanningError(
+                f"{planner}: {key} = {value!r} leaves nothing to search; set it to a positive "
+                f"integer (e.g. --budget 100)"
+            )
+
+
+def task_sizes(total: int, per_task: int) -> list[int]:
+    """Split ``total`` units into tasks of ``per_task`` (the last one smaller): a split that
+    depends on the budget only, never on the number of workers."""
+    return [min(per_task, total - start) for start in range(0, total, per_task)]
+
+
+class TaskRunner:
+    """Runs a planner's tasks on an executor, timing them for the history."""
+
+    def __init__(self, executor: Executor | None, progress=None):
+        self.executor = executor
+        self.progress = progress
+        self.start = time.perf_counter()
+        self.rows: list[tuple[int, float, float]] = []
+        self.evaluations = 0
+        self.best = np.inf
+
+    def run(self, fn, tasks: list) -> list[Candidate]:
+        executor = self.executor or make_executor(1)
+        if self.progress is not None:
+            self.progress.reset(total=len(tasks))
+        times: dict[int, float] = {}
+        order: list[int] = []
+
+        def done(index: int) -> None:
+            times[index] = self.elapsed_s
+            order.append(index)
+            if self.progress is not None:
+                self.progress.update(1)
+
+        results = executor.map(fn, tasks, on_done=done)
+        for index in order:  # completion order: the history is best-so-far against time
+            candidate = results[index]
+            self.evaluations += candidate.evaluations
+            self.best = min(self.best, candidate.value)
+            self.rows.append((self.evaluations, times[index], self.best))
+        return results
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.start
+
+    def history(self) -> pd.DataFrame:
+        return pd.DataFrame(self.rows, columns=list(HISTORY_COLUMNS))
+
+
+def best_of(candidates: list[Candidate]) -> Candidate:
+    """The candidate of least value (the first one on ties, so task order decides)."""
+    values = np.array([c.value for c in candidates])
+    return candidates[int(np.argmin(values))]
+
+
+def finish(problem: PlanningProblem, planner: Planner, seed: int, candidates: list[Candidate],
+           runner: TaskRunner) -> Plan:
+    """Check the best of the tasks' candidates against every constraint and build the Plan.
+
+    Raises:
+        PlanningError: no feasible plan was found (with what to change).
+    """
+    best = best_of(candidates)
+    outcomes = np.concatenate([c.outcomes for c in candidates])
+    if not np.isfinite(best.value):
+        raise PlanningError(
+            f"{planner.name}: no plan that identifies {problem.parameters.names} was found; "
+            f"raise the budget or m, or relax the constraints"
+        )
+    q, force = best.q_rad, best.force_n
+    if not np.all(problem.is_feasible(q, force)):
+        raise PlanningError(
+            f"{planner.name}: internal error, the best plan violates the work-cell constraints"
+        )
+    objective = Objective(problem)
+    experiments = ExperimentSet(q, Wrench(problem.force_vectors(force), np.zeros((len(q), 3))))
+    summary = {}
+    if len(outcomes):
+        finite = outcomes[np.isfinite(outcomes)]
+        summary = {"n": int(len(outcomes)), "n_finite": int(len(finite))}
+        if len(finite):
+            summary |= {"min": float(finite.min()), "mean": float(finite.mean()),
+                        "max": float(finite.max())}
+    return Plan(
+        experiments=experiments,
+        rho0_mm=float(objective.rho0_mm(q[None], force[None])[0]),
+        criterion=problem.criterion,
+        value=float(objective.values(q[None], force[None])[0]),
+        conditioning=float(objective.conditioning(q[None], force[None])[0]),
+        scenario=problem.scenario.name,
+        planner=planner.name,
+        settings=planner.settings(),
+        seed=int(seed),
+        evaluations=int(runner.evaluations),
+        wall_time_s=runner.elapsed_s,
+        history=runner.history(),
+        outcomes=summary,
+    )
