@@ -52,7 +52,7 @@ def _function_and_sense(entry):
     if isinstance(entry, (tuple, list)):
         function, sense = entry[0], entry[1]
     else:
-        function = getattr(entry, "function", None) or getattr(entry, "fn")
+        function = getattr(entry, "function", None) or entry.fn
         sense = getattr(entry, "sense", None) or getattr(entry, "goal", "min")
     if isinstance(sense, bool):
         sense = "max" if sense else "min"

@@ -87,7 +87,7 @@ class Plan:
         return path_csv, path_json
 
     @classmethod
-    def read(cls, path_csv: str | Path) -> "Plan":
+    def read(cls, path_csv: str | Path) -> Plan:
         """Read a plan written by :meth:`write` (the CSV and the JSON beside it)."""
         path_csv = Path(path_csv)
         path_json = path_csv.with_suffix(".json")

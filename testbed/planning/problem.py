@@ -118,7 +118,7 @@ class PlanningProblem:
     def test_wrench(self) -> Wrench:
         return Wrench(self.test_force_n, np.zeros_like(self.test_force_n))
 
-    def with_m(self, m: int) -> "PlanningProblem":
+    def with_m(self, m: int) -> PlanningProblem:
         """The same problem with another number of experiments."""
         return PlanningProblem(self.scenario, m, self.criterion, self.test_q_rad,
                                self.test_force_n, self.constraints, self.min_force_n, self.robot)

@@ -54,8 +54,9 @@ class Exchange(Planner):
             force = np.where(force > 0, problem.max_force_n, 0.0)
         pool_b = Objective(problem).observation(q, force)
         sizes = task_sizes(self.starts, self.starts_per_task)
+        streams = spawn_streams(start_stream, len(sizes))
         tasks = [(problem, q, force, pool_b, n, self.sweeps, stream)
-                 for n, stream in zip(sizes, spawn_streams(start_stream, len(sizes)))]
+                 for n, stream in zip(sizes, streams, strict=True)]
         runner = TaskRunner(executor, progress)
         return finish(problem, self, seed, runner.run(_exchange_task, tasks), runner)
 

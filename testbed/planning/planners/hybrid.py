@@ -50,6 +50,6 @@ class Hybrid(Planner):
         tasks = [
             (problem, len(group), (np.stack([c.q_rad for c in group]),
                                    np.stack([c.force_n for c in group])), stream, self.descent)
-            for group, stream in zip(groups, streams)
+            for group, stream in zip(groups, streams, strict=True)
         ]
         return finish(problem, self, seed, runner.run(gradient_task, tasks), runner)

@@ -129,7 +129,8 @@ class MultistartGradient(Planner):
         require_rho0(problem, self.name)
         sizes = task_sizes(self.starts, self.starts_per_task)
         streams = spawn_streams(seed, len(sizes))
-        tasks = [(problem, n, None, stream, self.descent) for n, stream in zip(sizes, streams)]
+        tasks = [(problem, n, None, stream, self.descent)
+                 for n, stream in zip(sizes, streams, strict=True)]
         runner = TaskRunner(executor, progress)
         return finish(problem, self, seed, runner.run(gradient_task, tasks), runner)
 

@@ -64,7 +64,7 @@ class Planner(ABC):
     def settings(self) -> dict:
         return dataclasses.asdict(self)
 
-    def with_budget(self, budget: int) -> "Planner":
+    def with_budget(self, budget: int) -> Planner:
         """The same planner with its main budget (``budget_setting``) replaced."""
         return dataclasses.replace(self, **{self.budget_setting: budget})
 

@@ -36,7 +36,8 @@ class RandomSearch(Planner):
 
     def plan(self, problem, seed, executor=None, progress=None):
         sizes = task_sizes(self.plans, self.plans_per_task)
-        tasks = [(problem, n, stream) for n, stream in zip(sizes, spawn_streams(seed, len(sizes)))]
+        streams = spawn_streams(seed, len(sizes))
+        tasks = [(problem, n, stream) for n, stream in zip(sizes, streams, strict=True)]
         runner = TaskRunner(executor, progress)
         return finish(problem, self, seed, runner.run(_random_task, tasks), runner)
 

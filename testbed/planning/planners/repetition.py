@@ -36,7 +36,7 @@ class Repetition(Planner):
     def settings(self) -> dict:
         return {"k": self.k, "inner": self.inner.name, "inner_settings": self.inner.settings()}
 
-    def with_budget(self, budget: int) -> "Repetition":
+    def with_budget(self, budget: int) -> Repetition:
         return dataclasses.replace(self, inner=self.inner.with_budget(budget))
 
     def plan(self, problem, seed, executor=None, progress=None) -> Plan:
