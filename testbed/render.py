@@ -30,7 +30,6 @@ SMR_HALO_RADIUS_M = 0.045  # the 19 mm SMR is a few pixels wide in a whole-robot
 MARKER_RGBA = (0.1, 0.85, 0.2, 0.45)
 ARROW_RGBA = (0.9, 0.1, 0.1, 1.0)
 SMR_HALO_RGBA = (1.0, 0.95, 0.2, 0.5)
-FLOOR_GEOM = "floor"
 
 
 @dataclass(frozen=True)

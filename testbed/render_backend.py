@@ -92,8 +92,12 @@ def gl_context(width: int, height: int):
     backend = offscreen_backend()
     if backend is None:
         return None
-    context = importlib.import_module(CONTEXT_MODULES[backend]).GLContext(width, height)
-    context.make_current()
+    try:
+        context = importlib.import_module(CONTEXT_MODULES[backend]).GLContext(width, height)
+        context.make_current()
+    except Exception as exc:  # noqa: BLE001 - GL bindings fail in many ways; images are optional
+        _warn(f"the {backend} back-end probed fine but failed in this process ({exc})")
+        return None
     return context
 
 

@@ -23,6 +23,6 @@
     <light pos="4 4 3" dir="-0.6 -0.6 -0.5" diffuse="0.25 0.25 0.25" castshadow="false"/>
     <geom name="floor" size="0 0 0.05" type="plane" material="groundplane" contype="0"
       conaffinity="0"/>
-    <camera name="overview" pos="4.6 -4.2 2.9" xyaxes="0.674 0.739 0 -0.28 0.255 0.925"/>
+    <camera name="overview" pos="4.11 -3.913 2.383" xyaxes="0.783 0.622 0 -0.172 0.216 0.961"/>
   </worldbody>
 </mujoco>
