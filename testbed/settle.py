@@ -115,17 +115,20 @@ class PhysicsSettle:
             2.0 * self.damping_ratio * np.sqrt(self._stiffness * np.diag(self._inertia))
         )
         force, moment = w[:3], w[3:]
+        skew_force = np.array([[0.0, -force[2], force[1]], [force[2], 0.0, -force[0]],
+                               [-force[1], force[0], 0.0]])  # F × r = skew_force @ r, r × F = r @ it
         xfrc = d.xfrc_applied[self._body]
+        xfrc[:3] = force
         site_pos, com = d.site_xpos[self._site], d.xipos[self._body]
+        qvel, qacc = d.qvel, d.qacc
         vtol, atol = self.velocity_tolerance, self.acceleration_tolerance
         for step in range(1, self.max_steps + 1):
             mujoco.mj_step1(m, d)
-            xfrc[:3] = force
-            xfrc[3:] = moment + np.cross(site_pos - com, force)
+            xfrc[3:] = moment + (site_pos - com) @ skew_force
             mujoco.mj_step2(m, d)
-            if np.abs(d.qvel).max() <= vtol and np.abs(d.qacc).max() <= atol:
+            if max(qvel.max(), -qvel.min()) <= vtol and max(qacc.max(), -qacc.min()) <= atol:
                 mujoco.mj_kinematics(m, d)
-                return d.qpos.copy(), d.site_xpos[self._site].copy(), step
+                return d.qpos.copy(), site_pos.copy(), step
         raise ConvergenceError(
             f"the physics settle was not at rest after {self.max_steps} steps "
             f"({self.max_steps * m.opt.timestep:g} s) at {describe_experiment(u, w)} "

@@ -45,7 +45,8 @@ class Equilibrium:
         qpos_rad: Shape (m, 6), MuJoCo joint coordinates at rest, in [rad] (the true joint angle is
             ``qpos - ref``, see :mod:`testbed.perturbation`).
         smr_mm: Shape (m, 3), SMR centre in the base frame, in [mm].
-        iterations: Shape (m,), Newton iterations or physics steps it took.
+        iterations: Shape (m,), Newton iterations (0 for an unloaded arm without gravity) or, from
+            the physics settle, the steps it took.
     """
 
     qpos_rad: np.ndarray
@@ -109,6 +110,8 @@ class StaticSolver:
         self._jacp = np.zeros((3, 6))
         self._jacr = np.zeros((3, 6))
         self._bias = np.zeros(6)
+        self._qpos = self._data.qpos  # views into MjData, valid for its lifetime
+        self._site_xpos = self._data.site_xpos[self._site]
 
     def solve(self, q_cmd_rad, wrench) -> Equilibrium:
         """Equilibria of a batch of experiments.
@@ -132,21 +135,26 @@ class StaticSolver:
         return Equilibrium(qpos, smr * 1000.0, iterations)
 
     def _solve_one(self, u: np.ndarray, w: np.ndarray):
+        # Hot path (thousands of solves per second): cached views of MjData, no allocation that
+        # can be avoided, the moment term only when there is a moment.
         m, d, k = self.model, self._data, self.compliances_rad_per_nm
-        jacp, jacr = self._jacp, self._jacr
+        qpos, smr = self._qpos, self._site_xpos
+        jacp, jacr, site = self._jacp, self._jacr, self._site
         force, moment = w[:3], w[3:]
-        tolerance_m = self.tolerance_mm / 1000.0
-        loaded = bool(np.any(w)) or self.gravity
+        has_moment = bool(np.any(moment))
+        tolerance_squared = (self.tolerance_mm / 1000.0) ** 2
         q = u.copy()
+        qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        if not (self.gravity or np.any(force) or has_moment):
+            return q, smr.copy(), 0
         step_inverse = None
         for iteration in range(1, self.max_iterations + 1):
-            d.qpos[:] = q
-            mujoco.mj_kinematics(m, d)
-            if not loaded:
-                return q, d.site_xpos[self._site].copy(), iteration
             mujoco.mj_comPos(m, d)
-            mujoco.mj_jacSite(m, d, jacp, jacr, self._site)
-            tau = force @ jacp + moment @ jacr
+            mujoco.mj_jacSite(m, d, jacp, jacr, site)
+            tau = force @ jacp
+            if has_moment:
+                tau += moment @ jacr
             if self.gravity:
                 mujoco.mj_rne(m, d, 0, self._bias)
                 tau -= self._bias
@@ -154,11 +162,13 @@ class StaticSolver:
                 step_inverse = np.linalg.inv(np.eye(6) - k[:, None] * self._load_stiffness(w))
             dq = step_inverse @ (u + k * tau - q)
             q += dq
-            if np.linalg.norm(jacp @ dq) <= tolerance_m:
-                d.qpos[:] = q
-                mujoco.mj_kinematics(m, d)
-                return q, d.site_xpos[self._site].copy(), iteration
-            if not np.all(np.isfinite(q)):
+            qpos[:] = q
+            mujoco.mj_kinematics(m, d)
+            moved = jacp @ dq
+            moved = moved @ moved
+            if moved <= tolerance_squared:
+                return q, smr.copy(), iteration
+            if moved != moved:  # NaN: diverged
                 break
         raise ConvergenceError(
             f"static equilibrium did not converge in {self.max_iterations} Newton iterations at "
@@ -185,10 +195,14 @@ class StaticSolver:
     def _load_stiffness(self, w: np.ndarray) -> np.ndarray:
         """∂τ/∂q of the external wrench at the current kinematics, shape (6, 6), in [N*m/rad]."""
         z = self._data.xaxis  # joint axes in the base frame (one joint per body here)
-        v = self._jacp.T
-        c = z @ np.cross(v, w[:3]).T  # c[a, b] = (z_a × v_b)·F
+        c = -(z @ _skew(w[:3])) @ self._jacp  # c[a, b] = (z_a × v_b)·F = -z_a·(F × v_b)
         h = np.where(_UPPER, c, c.T)  # h[j, k] = c[min, max]
         if np.any(w[3:]):
-            e = z @ np.cross(z, w[3:]).T  # e[a, b] = (z_a × z_b)·M
+            e = -(z @ _skew(w[3:])) @ z.T  # e[a, b] = (z_a × z_b)·M
             h = h + np.where(_STRICT_LOWER, e.T, 0.0)  # (z_k × z_j)·M for k < j
         return h
+
+
+def _skew(a: np.ndarray) -> np.ndarray:
+    """The matrix of a × ·, shape (3, 3)."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])

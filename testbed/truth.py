@@ -90,6 +90,10 @@ class TrueRobot:
         Raises:
             ParameterError: the spec names an unknown or a non-geometric parameter.
         """
+        for name in ("length_std_mm", "offset_std_rad"):
+            std = getattr(truth_spec, name)
+            if not (np.isfinite(std) and std >= 0):
+                raise ParameterError(f"truth.{name} must be finite and >= 0, got {std}")
         values = np.zeros(len(GEOMETRY))
         if truth_spec.deviating.strip():
             deviating = parameter_set(truth_spec.deviating)

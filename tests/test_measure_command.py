@@ -129,3 +129,13 @@ def test_command_line_entry_reports_errors_with_exit_code_2(tmp_path, plan):
     assert result.returncode == 2
     assert "row 1: force 9000.0 N exceeds the rating" in result.stderr
     assert not (tmp_path / "m.csv").exists()
+
+
+def test_gravity_flag_makes_the_links_weigh(tmp_path, plan):
+    assert run(tmp_path, plan, "--sigma-mm", "0", "--truth-out", str(tmp_path / "t.json")) == 0
+    weightless = pd.read_csv(tmp_path / "m.csv")[list(POSITION_COLUMNS)].to_numpy()
+    assert run(tmp_path, plan, "--sigma-mm", "0", "--gravity",
+               "--truth-out", str(tmp_path / "t.json")) == 0
+    heavy = pd.read_csv(tmp_path / "m.csv")[list(POSITION_COLUMNS)].to_numpy()
+    assert TrueRobot.read_json(tmp_path / "t.json").gravity is True
+    assert np.all(np.linalg.norm(heavy - weightless, axis=1) > 0.01)  # the arm sags

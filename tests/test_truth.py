@@ -131,3 +131,8 @@ def test_unreadable_truth_files_are_reported(tmp_path):
     bad.write_text("[1, 2]")
     with pytest.raises(InputError, match="expected a JSON object"):
         TrueRobot.read_json(bad)
+
+
+def test_negative_spread_is_refused(robot):
+    with pytest.raises(ParameterError, match="length_std_mm"):
+        TrueRobot.draw(np.random.default_rng(0), TruthSpec(length_std_mm=-0.5), robot)

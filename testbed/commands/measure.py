@@ -1,7 +1,7 @@
 """``python -m testbed measure``: simulate a laser-tracker campaign of a plan on a drawn robot.
 
     python -m testbed measure --plan plan.csv --scenario NAME --seed S --out measurements.csv
-                              [--truth-out truth.json] [--sigma-mm 0.03]
+                              [--truth-out truth.json] [--sigma-mm 0.03] [--gravity]
 
 The plan has the columns ``q1_deg … q6_deg`` and optionally ``fx_N fy_N fz_N mx_Nm my_Nm mz_Nm``
 (missing: zero). Every row is checked before anything is simulated (numbers, joint limits, the
@@ -41,6 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="also write the drawn true robot as JSON (for audit and validation)")
     parser.add_argument("--sigma-mm", type=float, default=None,
                         help="tracker noise per coordinate [mm] (default: the scenario's, 0.03)")
+    parser.add_argument("--gravity", action="store_true",
+                        help="let the links weigh: every measurement then includes the arm's sag "
+                        "under its own estimated masses, an effect the estimator does not model")
     return parser
 
 
@@ -74,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
     truth_stream, noise_stream = (
         np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(2)
     )
-    truth = replace(TrueRobot.draw(truth_stream, scenario.truth, robot),
+    truth_spec = replace(scenario.truth, gravity=scenario.truth.gravity or args.gravity)
+    truth = replace(TrueRobot.draw(truth_stream, truth_spec, robot),
                     metadata={"scenario": scenario.name, "seed": args.seed})
     measurements = tracker.measure(SimulatedRobot(truth, robot), experiments, noise_stream)
 
