@@ -125,7 +125,7 @@ class PlanningProblem:
 
     def force_vectors(self, force_n: np.ndarray) -> np.ndarray:
         """Load magnitudes (...,) [N] as force vectors (..., 3) pulling down, in [N]."""
-        return np.asarray(force_n, dtype=float)[..., None] * LOAD_DIRECTION
+        return np.asarray(force_n, dtype=float)[..., None] * LOAD_DIRECTION + 0.0  # no -0.0
 
     def sample_experiments(self, rng: np.random.Generator, n: int):
         """``n`` random feasible experiments: configurations (n, 6) [rad] and loads (n,) [N].
