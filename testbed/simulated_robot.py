@@ -41,6 +41,7 @@ class SimulatedRobot:
 
     Attributes:
         truth: The simulated robot's parameters.
+        robot: The nominal description it was built from (its joint limits bound the commands).
         model: Its compiled ``MjModel``.
     """
 
