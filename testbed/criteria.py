@@ -101,8 +101,9 @@ def _scaled_cholesky(info: np.ndarray):
 # --- Classical criteria, for comparison with ρ0 -------------------------------------------------
 #
 # Each takes ``plan_b`` (..., m, 3, p) and returns one value per plan, shape (...). The
-# information-matrix criteria (D, A, E) work on the Jacobi-scaled matrix D M D (unit diagonal) so
-# that they do not depend on the parameters' units; the condition number and the observability
+# information-matrix criteria A and E work by default on the Jacobi-scaled matrix D M D (unit
+# diagonal) so that they do not depend on the parameters' units (D's log det differs from M's by a
+# constant only); the condition number and the observability
 # indices work on the singular values σ1 ≥ … ≥ σp of the stacked B (3m x p), raw as in their
 # sources, or of B with unit-norm columns when ``scaled=True``. Raw, they depend on the units (mm vs
 # rad vs rad/(N*m)): that is one of the seed's arguments for ρ0. ``CRITERIA`` maps each name to its
@@ -124,27 +125,38 @@ def d_optimality(plan_b: np.ndarray) -> np.ndarray:
     return np.where(ok, value, -np.inf)
 
 
-def a_optimality(plan_b: np.ndarray) -> np.ndarray:
-    """A-optimality: trace((D M D)⁻¹) of the Jacobi-scaled information matrix, smaller is better.
+def a_optimality(plan_b: np.ndarray, scaled: bool = True) -> np.ndarray:
+    """A-optimality: trace(M⁻¹), smaller is better; ``inf`` for a singular plan.
 
-    The sum of the parameters' variance inflation factors (σ² = 1, unit-free; ≥ p, equal for
-    orthogonal columns). ``inf`` for a singular plan. Source: Atkinson & Donev (1992), the
-    "covariance norm" the seed's Section 2 refers to.
+    With ``scaled`` (default) of the Jacobi-scaled D M D: the sum of the parameters' variance
+    inflation factors (≥ p, equal for orthogonal columns), unit-free but blind to the overall size
+    of M (a plan repeated k times scores the same). Raw (``scaled=False``) it is the sum of the
+    variances for σ = 1, in mixed units. Source: Atkinson & Donev (1992), the "covariance norm"
+    the seed's Section 2 refers to.
     """
-    scaled, _ = _jacobi_scaled(information_matrix(np.asarray(plan_b, dtype=float)))
-    eig = np.linalg.eigvalsh(scaled)
+    info = information_matrix(np.asarray(plan_b, dtype=float))
+    scaled_info, scale = _jacobi_scaled(info)
+    eig, vec = np.linalg.eigh(scaled_info)
     ok = eig[..., 0] > SINGULAR_EIGENVALUE * eig[..., -1]
-    return np.where(ok, np.sum(1.0 / np.where(ok[..., None], eig, 1.0), axis=-1), np.inf)
+    inv_eig = 1.0 / np.where(ok[..., None], eig, 1.0)
+    if scaled:
+        value = np.sum(inv_eig, axis=-1)
+    else:  # diag(M⁻¹) = D² diag((D M D)⁻¹)
+        value = np.sum(scale**2 * np.einsum("...ik,...k->...i", vec**2, inv_eig), axis=-1)
+    return np.where(ok, value, np.inf)
 
 
-def e_optimality(plan_b: np.ndarray) -> np.ndarray:
-    """E-optimality: λ_min(D M D) of the Jacobi-scaled information matrix, larger is better.
+def e_optimality(plan_b: np.ndarray, scaled: bool = True) -> np.ndarray:
+    """E-optimality: λ_min(M), larger is better.
 
-    Unit-free, in (0, 1]. Source: Atkinson & Donev (1992); in calibration Zhuang, Wang & Roth
-    (1994).
+    With ``scaled`` (default) of the Jacobi-scaled D M D, unit-free in (0, 1] and, like the scaled
+    A-optimality, blind to the overall size of M; raw it is in mixed units. Source: Atkinson & Donev
+    (1992); in robot calibration Zhuang, Wang & Roth (1994).
     """
-    scaled, _ = _jacobi_scaled(information_matrix(np.asarray(plan_b, dtype=float)))
-    return np.maximum(np.linalg.eigvalsh(scaled)[..., 0], 0.0)
+    info = information_matrix(np.asarray(plan_b, dtype=float))
+    if scaled:
+        info, _ = _jacobi_scaled(info)
+    return np.maximum(np.linalg.eigvalsh(info)[..., 0], 0.0)
 
 
 def condition_number(plan_b: np.ndarray, scaled: bool = True) -> np.ndarray:

@@ -52,7 +52,7 @@ def check_identifiability(plan_b: np.ndarray, parameters, max_condition: float =
 
     Raises:
         IdentifiabilityError: naming every parameter combination the plan cannot see, with what to
-            do about it.
+            do about it; its ``combinations`` attribute holds their names.
     """
     params = parameter_set(parameters)
     plan_b = np.asarray(plan_b, dtype=float).reshape(-1, 3, len(params))
@@ -71,12 +71,15 @@ def check_identifiability(plan_b: np.ndarray, parameters, max_condition: float =
         if np.any(np.abs(u[dead]) > 0.5):  # the eye() entries of zero columns: already named
             continue
         combinations.append(combination_name(u, params))
-    raise IdentifiabilityError(
+    error = IdentifiabilityError(
         f"the plan of {len(plan_b)} experiments cannot identify {', '.join(params.names)}: its "
         f"Jacobi-scaled information matrix has condition number {cond:.3g} (limit "
         f"{max_condition:.3g}); it does not see {'; '.join(combinations)}. Add poses (or loads) "
         f"that move the SMR through these parameters, or drop them from the parameter set"
     )
+    error.combinations = tuple(combinations)
+    error.conditioning = float(cond)
+    raise error
 
 
 def combination_name(u: np.ndarray, parameters: ParameterSet) -> str:

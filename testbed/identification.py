@@ -173,7 +173,8 @@ def _scaled_step(jac: np.ndarray, residual: np.ndarray):
 def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str | ParameterSet,
              method: str = "iterated", sigma_mm: float | None = None,
              robot: RobotModel | None = None, max_condition: float = MAX_CONDITION,
-             xtol: float = XTOL, max_iterations: int = MAX_ITERATIONS) -> IdentificationResult:
+             xtol: float = XTOL, max_iterations: int = MAX_ITERATIONS,
+             model: EstimatorModel | None = None) -> IdentificationResult:
     """Identify parameters from measured SMR positions.
 
     Args:
@@ -184,6 +185,10 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
         sigma_mm: Tracker noise for the covariance, in [mm]; default the scenario's, else 0.03.
         robot: The nominal robot description; default the KR 270.
         max_condition: Largest accepted condition number of the scaled information matrix.
+        xtol: Relative step tolerance of the iteration.
+        max_iterations: Iteration limit.
+        model: The estimator's model, for another chain or tool than the robot file's; its
+            parameter set must be the one asked for. Default: the nominal model of ``robot``.
 
     Raises:
         InputError: malformed measurements or an unknown method.
@@ -196,7 +201,10 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
     params, sigma = _parameters_and_sigma(parameters, sigma_mm)
     robot = robot or load_robot()
     experiments, measured = read_measurements(measurements, robot)
-    model = EstimatorModel.nominal(params, robot)
+    if model is None:
+        model = EstimatorModel.nominal(params, robot)
+    elif model.parameters != params:
+        raise InputError(f"the model identifies {model.parameters.names}, not {params.names}")
     zero = np.zeros(len(params))
     nominal_pred, nominal_b = model.predict_with_jacobian(zero, experiments.q_rad,
                                                           experiments.wrench)
