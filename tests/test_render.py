@@ -11,6 +11,7 @@ import pytest
 
 from testbed import render_backend
 from testbed.commands import render as render_command
+from testbed.errors import InputError
 from testbed.experiment_set import ExperimentSet
 from testbed.render import SnapshotRenderer, contact_sheet, render_experiments
 from testbed.wrench import Wrench
@@ -134,3 +135,14 @@ def test_without_a_working_backend_rendering_warns_and_returns_no_images(monkeyp
             assert render_backend.offscreen_backend() is None
     finally:
         render_backend.offscreen_backend.cache_clear()
+
+
+def test_contact_sheet_refuses_images_of_different_sizes_and_zero_columns(tmp_path):
+    small, large = tmp_path / "small.png", tmp_path / "large.png"
+    cv2.imwrite(str(small), np.zeros((10, 10, 3), np.uint8))
+    cv2.imwrite(str(large), np.zeros((20, 10, 3), np.uint8))
+    with pytest.raises(InputError, match="differ in size"):
+        contact_sheet([small, large], tmp_path / "sheet.png")
+    with pytest.raises(InputError, match="at least 1 column"):
+        contact_sheet([small], tmp_path / "sheet.png", columns=0)
+    assert not (tmp_path / "sheet.png").exists()
