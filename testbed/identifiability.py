@@ -22,6 +22,7 @@ from testbed.errors import IdentifiabilityError
 from testbed.parameters import ParameterSet, parameter_set
 
 MAX_CONDITION = 1e12  # largest condition number of D M D accepted (1e6 for column-normalised B)
+DEAD_COLUMN = 1e-9  # a column this small relative to its kind's largest is rounding noise
 SHOWN_COEFFICIENT = 0.05  # smaller coefficients of a null combination are left out of its name
 
 
@@ -45,6 +46,10 @@ def condition_number(plan_b: np.ndarray) -> np.ndarray:
 def check_identifiability(plan_b: np.ndarray, parameters, max_condition: float = MAX_CONDITION):
     """Raise unless one plan's information matrix is well enough conditioned; return cond(D M D).
 
+    A column of B is *dead* when it is zero or negligible (≤ ``DEAD_COLUMN`` times the largest
+    column of the same kind, so in the same unit): an SMR on the A6 axis gives the θ6 column
+    rounding noise of 1e-13 mm/rad, which Jacobi scaling alone would blow up to a unit column.
+
     Args:
         plan_b: The plan's observation matrices, shape (m, 3, p) (or any (..., 3, p) of one plan).
         parameters: The parameter set of the columns.
@@ -55,24 +60,28 @@ def check_identifiability(plan_b: np.ndarray, parameters, max_condition: float =
             do about it; its ``combinations`` attribute holds their names.
     """
     params = parameter_set(parameters)
-    plan_b = np.asarray(plan_b, dtype=float).reshape(-1, 3, len(params))
-    scaled, _ = scaled_information(plan_b)
-    diag = np.diagonal(information_matrix(plan_b))
-    dead = diag <= 0
-    eig, vec = np.linalg.eigh(scaled)
+    p = len(params)
+    rows = np.asarray(plan_b, dtype=float).reshape(-1, p)
+    norms = np.linalg.norm(rows, axis=0)
+    dead = np.zeros(p, dtype=bool)
+    for kind in ("length", "offset", "compliance"):
+        mask = params.mask(kind)
+        if mask.any():
+            dead |= mask & (norms <= DEAD_COLUMN * norms[mask].max())
+    live = rows[:, ~dead] / norms[~dead]
+    eig, vec = np.linalg.eigh(live.T @ live) if live.size else (np.ones(1), np.eye(1))
     top = eig[-1]
     weak = eig < top / max_condition
-    cond = top / eig[0] if eig[0] > top * np.finfo(float).eps else np.inf
+    cond = top / eig[0] if eig[0] > top * np.finfo(float).eps and not dead.any() else np.inf
     if not (np.any(dead) or np.any(weak)):
         return float(cond)
     combinations = [name for name, d in zip(params.names, dead, strict=True) if d]
-    for i in np.flatnonzero(weak):
-        u = vec[:, i]
-        if np.any(np.abs(u[dead]) > 0.5):  # the eye() entries of zero columns: already named
-            continue
+    for i in np.flatnonzero(weak) if live.size else ():
+        u = np.zeros(p)
+        u[~dead] = vec[:, i]
         combinations.append(combination_name(u, params))
     error = IdentifiabilityError(
-        f"the plan of {len(plan_b)} experiments cannot identify {', '.join(params.names)}: its "
+        f"the plan of {len(rows) // 3} experiments cannot identify {', '.join(params.names)}: its "
         f"Jacobi-scaled information matrix has condition number {cond:.3g} (limit "
         f"{max_condition:.3g}); it does not see {'; '.join(combinations)}. Add poses (or loads) "
         f"that move the SMR through these parameters, or drop them from the parameter set"

@@ -23,6 +23,7 @@ from testbed.wrench import Wrench
 LOAD_DIRECTION = np.array([0.0, 0.0, -1.0])  # loads pull the SMR straight down (scenario.md)
 FEASIBILITY_PROBE = 64  # poses drawn at construction to prove the constraints admit some
 FEASIBILITY_DRAWS = 400_000
+JOINT_MARGIN_RAD = 1e-9  # planners stay this far inside the limits: a plan survives its CSV round trip
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,11 @@ class PlanningProblem:
     @property
     def loads_required(self) -> bool:
         return self.scenario.loaded and self.scenario.loads_required
+
+    @property
+    def joint_bounds_rad(self) -> tuple[np.ndarray, np.ndarray]:
+        """The joint limits (C1) the planners clip to, a hair inside the robot's, in [rad]."""
+        return (self.robot.lower_rad + JOINT_MARGIN_RAD, self.robot.upper_rad - JOINT_MARGIN_RAD)
 
     @property
     def max_force_n(self) -> float:

@@ -90,8 +90,7 @@ def genetic_task(task) -> Candidate:
         shrink = 1.0 - generation / evo.generations
         mutate = rng.random((n_child, m)) < evo.mutation
         noise = rng.normal(size=(n_child, m, 6)) * (evo.mutation_scale * shrink * span)
-        new_q = np.clip(child_q + mutate[..., None] * noise, problem.robot.lower_rad,
-                        problem.robot.upper_rad)
+        new_q = np.clip(child_q + mutate[..., None] * noise, *problem.joint_bounds_rad)
         new_f = child_f
         if problem.loaded:
             load_noise = rng.normal(size=(n_child, m)) * evo.mutation_scale * shrink

@@ -63,7 +63,7 @@ def descend(problem, q_rad: np.ndarray, force_n: np.ndarray, descent: Descent):
         ``(q (S, m, 6), force (S, m), rho0_mm (S,), evaluations)``.
     """
     objective = Objective(problem)
-    lower, upper = problem.robot.lower_rad, problem.robot.upper_rad
+    lower, upper = problem.joint_bounds_rad
     f_max = max(problem.max_force_n, 1e-9)
     q = np.clip(np.array(q_rad, dtype=float), lower, upper)
     s = np.array(force_n, dtype=float) / f_max  # loads scaled to [0, 1]

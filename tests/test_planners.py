@@ -1,0 +1,163 @@
+"""Every planner returns a feasible plan; the searches beat random search; repetition is exact;
+bad settings fail before any work with a message that says what to change."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from testbed.errors import PlanningError
+from testbed.planning.objective import Objective
+from testbed.planning.plan import Plan
+from testbed.planning.planners import (
+    PLANNERS,
+    Exchange,
+    GeneticAlgorithm,
+    Hybrid,
+    MultistartGradient,
+    RandomSearch,
+    Repetition,
+    factorization_table,
+    get_planner,
+)
+from testbed.planning.planners.genetic import Evolution
+from testbed.planning.planners.multistart_gradient import Descent
+from testbed.planning.problem import PlanningProblem
+from testbed.scenarios import Constraints
+
+SMALL = {
+    "random": RandomSearch(plans=200, plans_per_task=100),
+    "gradient": MultistartGradient(starts=4, starts_per_task=2, descent=Descent(iterations=60)),
+    "genetic": GeneticAlgorithm(runs=3, evolution=Evolution(population=20, generations=5)),
+    "hybrid": Hybrid(runs=4, evolution=Evolution(population=20, generations=5),
+                     descent=Descent(iterations=60)),
+    "exchange": Exchange(starts=2, pool=300, sweeps=2, starts_per_task=1),
+    "repetition": Repetition(2, RandomSearch(plans=100)),
+}
+
+
+@pytest.fixture(scope="module")
+def problems():
+    return {name: PlanningProblem(name, m) for name, m in
+            (("geometric", 6), ("elastostatic", 4), ("combined", 10))}
+
+
+def test_every_registered_planner_has_a_small_setting_here():
+    assert set(SMALL) == set(PLANNERS)
+    assert get_planner("hybrid") is Hybrid
+
+
+@pytest.mark.parametrize("scenario", ["geometric", "elastostatic", "combined"])
+@pytest.mark.parametrize("name", sorted(SMALL))
+def test_every_planner_returns_a_plan_meeting_every_constraint(problems, scenario, name):
+    problem = problems[scenario]
+    plan = SMALL[name].plan(problem, seed=3)
+    exp = plan.experiments
+    assert len(exp) == problem.m
+    assert np.all(problem.workcell.is_feasible(exp.q_rad, exp.wrench.force_n))
+    force = exp.wrench.force_magnitude_n()
+    assert np.all(force <= problem.max_force_n)
+    if problem.loads_required:
+        assert np.all(force > 0)
+    # the reported rho0 is the plan's, recomputed independently of the planner
+    b = Objective(problem).observation(exp.q_rad, force)
+    from testbed import criteria
+
+    assert plan.rho0_mm == pytest.approx(
+        float(criteria.rho0_mm(b, Objective(problem).test_b, problem.scenario.sigma_mm)), rel=1e-9)
+    assert plan.evaluations > 0 and len(plan.history) > 0
+    assert np.all(np.diff(plan.history["best"]) <= 0)
+
+
+def test_gradient_and_hybrid_beat_random_search_on_the_geometric_scenario(problems):
+    problem = problems["geometric"]
+    random = RandomSearch(plans=2000).plan(problem, seed=5)
+    gradient = MultistartGradient(starts=8, descent=Descent(iterations=150)).plan(problem, seed=5)
+    hybrid = Hybrid(runs=10, evolution=Evolution(population=30, generations=10),
+                    descent=Descent(iterations=150)).plan(problem, seed=5)
+    assert gradient.rho0_mm < random.rho0_mm
+    assert hybrid.rho0_mm < random.rho0_mm
+
+
+def test_repeating_an_m0_plan_k_times_divides_rho0_by_the_square_root_of_k(problems):
+    problem = PlanningProblem("geometric", 12)
+    inner = RandomSearch(plans=100)
+    base = inner.plan(problem.with_m(3), seed=9)
+    repeated = Repetition(4, inner).plan(problem, seed=9)
+    assert repeated.m == 12
+    np.testing.assert_array_equal(repeated.experiments.q_rad[::4], base.experiments.q_rad)
+    exp = repeated.experiments
+    direct = Objective(problem).rho0_mm(exp.q_rad, exp.wrench.force_magnitude_n())
+    assert float(direct) == pytest.approx(base.rho0_mm / 2.0, rel=1e-12)
+    assert repeated.rho0_mm == pytest.approx(base.rho0_mm / 2.0, rel=1e-12)
+
+
+def test_factorization_table_lists_every_identifiable_factorization():
+    table = factorization_table(PlanningProblem("geometric", 12), RandomSearch(plans=50), seed=1)
+    assert list(table["m0"]) == [12, 6, 4, 3]
+    assert list(table["k"]) == [1, 2, 3, 4]
+    np.testing.assert_allclose(table["rho0_mm"], table["rho0_m0_mm"] / np.sqrt(table["k"]))
+
+
+def test_plan_files_round_trip(problems, tmp_path):
+    plan = SMALL["random"].plan(problems["combined"], seed=2)
+    csv, js = plan.write(tmp_path / "plan.csv")
+    assert csv.is_file() and js.is_file() and js.name == "plan.json"
+    back = Plan.read(csv)
+    np.testing.assert_allclose(back.experiments.q_rad, plan.experiments.q_rad, atol=1e-12)
+    np.testing.assert_allclose(back.experiments.wrench.force_n, plan.experiments.wrench.force_n)
+    assert back.rho0_mm == plan.rho0_mm and back.seed == 2 and back.planner == "random"
+    assert back.history.equals(plan.history)
+
+
+def test_too_few_experiments_fail_with_the_minimum():
+    with pytest.raises(PlanningError, match=r"use m >= 3"):
+        PlanningProblem("geometric", 2)
+    with pytest.raises(PlanningError, match=r"use m >= 5"):
+        PlanningProblem("combined", 4)
+
+
+def test_constraints_that_admit_no_pose_fail_with_what_to_relax():
+    with pytest.raises(PlanningError, match="relax"):
+        PlanningProblem("geometric", 6, constraints=Constraints(min_smr_height_mm=10_000.0))
+
+
+@pytest.mark.parametrize("planner", ["random", "gradient", "genetic", "hybrid", "exchange"])
+def test_a_zero_budget_fails_with_what_to_set(planner):
+    with pytest.raises(PlanningError, match="positive integer"):
+        get_planner(planner)().with_budget(0)
+
+
+def test_repetition_that_leaves_too_few_poses_names_the_possible_k():
+    with pytest.raises(PlanningError, match=r"among 1, 2, 3, 4"):
+        Repetition(6, RandomSearch(plans=10)).plan(PlanningProblem("geometric", 12), seed=0)
+    with pytest.raises(PlanningError, match="does not divide"):
+        Repetition(5, RandomSearch(plans=10)).plan(PlanningProblem("geometric", 12), seed=0)
+
+
+def test_gradient_planners_refuse_criteria_other_than_rho0():
+    problem = PlanningProblem("geometric", 6, criterion="d_optimality")
+    with pytest.raises(PlanningError, match="rho0 only"):
+        SMALL["gradient"].plan(problem, seed=0)
+    with pytest.raises(PlanningError, match="unknown criterion"):
+        PlanningProblem("geometric", 6, criterion="nope")
+
+
+@pytest.mark.parametrize("name", ["random", "genetic", "exchange"])
+def test_search_planners_optimise_a_classical_criterion(name):
+    problem = PlanningProblem("geometric", 4, criterion="d_optimality")
+    from testbed import criteria
+
+    plan = SMALL[name].plan(problem, seed=4)
+    b = Objective(problem).observation(plan.experiments.q_rad)
+    assert plan.criterion == "d_optimality"
+    assert plan.value == pytest.approx(-float(criteria.d_optimality(b)), rel=1e-9)
+
+
+def test_same_seed_same_plan_and_another_seed_another_plan(problems):
+    planner = SMALL["genetic"]
+    a = planner.plan(problems["geometric"], seed=1).experiments.q_rad
+    b = planner.plan(problems["geometric"], seed=1).experiments.q_rad
+    c = planner.plan(problems["geometric"], seed=2).experiments.q_rad
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
