@@ -65,10 +65,7 @@ class ExperimentSet:
         return ExperimentSet(self.q_rad.repeat(k, axis=0), Wrench.from_array(w))
 
     def to_frame(self) -> pd.DataFrame:
-        # 1e-10 deg (2e-12 rad, nanometres at the SMR) hides the deg -> rad -> deg round-off, so a
-        # plan given as 60 deg is echoed as 60.0 rather than 59.99999999999999
-        degrees = np.round(np.rad2deg(self.q_rad), 10)
-        data = dict(zip(JOINT_COLUMNS, degrees.T, strict=True))
+        data = dict(zip(JOINT_COLUMNS, np.rad2deg(self.q_rad).T, strict=True))
         data |= dict(zip(LOAD_COLUMNS, self.wrench.as_array.T, strict=True))
         return pd.DataFrame(data)
 
