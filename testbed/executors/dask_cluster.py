@@ -12,15 +12,20 @@ from testbed.executors.executor import Executor
 
 
 class DaskExecutor(Executor):
-    """Submits tasks to the cluster at ``address`` and gathers them in task order."""
+    """Submits tasks to the cluster at ``address`` and gathers them in task order.
 
-    def __init__(self, address: str):
+    Args:
+        address: The scheduler's address.
+        timeout_s: How long to wait for the scheduler, in [s].
+    """
+
+    def __init__(self, address: str, timeout_s: float = 10.0):
         try:
             from distributed import Client
         except ImportError as exc:  # pragma: no cover - distributed is a declared dependency
             raise InputError("--dask needs the 'distributed' package: pip install distributed") from exc
         try:
-            self._client = Client(address, timeout="10s")
+            self._client = Client(address, timeout=f"{timeout_s}s")
         except (OSError, TimeoutError) as exc:
             raise InputError(
                 f"cannot reach a Dask scheduler at {address}: {exc}; start one with "
