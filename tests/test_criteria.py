@@ -140,3 +140,16 @@ def test_singular_plan_ranks_last_by_every_criterion():
     for o in (criteria.observability_o1, criteria.observability_o3, criteria.observability_o4,
               criteria.observability_o5):
         assert o(singular) < 1e-6
+
+
+def test_rho0_of_several_test_poses_is_the_root_mean_of_their_rho0_squared():
+    plan_b, _ = _plan_b("combined", 12, 3, 6)
+    scenario = get_scenario("combined")
+    model = EstimatorModel.nominal(scenario.parameter_set)
+    rng = np.random.default_rng(7)
+    q0 = np.deg2rad(np.array([[0, -45, 75, 0, 60, 0], [20, -60, 90, 10, 40, 30.0]]))
+    w0 = Wrench(rng.uniform(-1000, 1000, (2, 3)), np.zeros((2, 3)))
+    _, test_b = model.predict_with_jacobian(np.zeros(14), q0, w0)
+    each = [criteria.rho0_squared(plan_b, test_b[i : i + 1], SIGMA) for i in range(2)]
+    np.testing.assert_allclose(criteria.rho0_mm(plan_b, test_b, SIGMA),
+                               np.sqrt((each[0] + each[1]) / 2), rtol=1e-12)
