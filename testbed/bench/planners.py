@@ -1,0 +1,122 @@
+"""``python -m testbed.bench planners``: every planner on the geometric scenario, next to the
+seed's Tables 1-3 (Matlab, hours to days) — ρ0 min/mean/max over starts/runs/plans, wall time
+and evaluations, on 2 worker processes by default.
+
+Options: ``--quick`` (reduced budgets, about a minute), ``--m 3 4 6 12``, ``--workers W``,
+``--planners random gradient ...``, ``--seed S``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from testbed.bench.single_core import pin_one_core
+
+# The seed's Tables 1-3 for m = 3, 4, 6, 12: rho0 min/mean/max [mm], time on one core, on twelve.
+SEED_RHO0 = {
+    "random": ((0.0825, 1.9155, 29.878), (0.0607, 0.1939, 14.9746), (0.0519, 0.0905, 0.5608),
+               (0.0360, 0.0500, 0.0804)),
+    "gradient": ((0.0637, 0.0862, 0.6534), (0.0521, 0.0610, 0.2333), (0.0426, 0.0477, 0.1319),
+                 (0.0302, 0.0335, 0.0681)),
+    "genetic": ((0.0638, 0.0689, 0.0802), (0.0521, 0.0529, 0.0615), (0.0427, 0.0433, 0.0446),
+                (0.0301, 0.0305, 0.0309)),
+}
+SEED_TIME = {
+    "random": ("41s", "47s", "1min", "1.7min"),
+    "gradient": ("24.2h", "37.5h", "56.3h", "103.6h"),
+    "genetic": ("6.5h", "8.3h", "10.5h", "15.4h"),
+}
+SEED_PARALLEL_TIME = {
+    "gradient": ("2.1h", "3.2h", "4.9h", "8.9h"),
+    "genetic": ("36min", "41min", "52min", "1.5h"),
+}
+SEED_HYBRID_M12 = "1.6h"
+SEED_M = (3, 4, 6, 12)
+QUICK = {"random": 1_000, "gradient": 200, "genetic": 20, "hybrid": 20, "exchange": 4}
+ORDER = ("random", "gradient", "genetic", "hybrid", "exchange")
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="python -m testbed.bench planners")
+    parser.add_argument("--quick", action="store_true", help="reduced budgets (about a minute)")
+    parser.add_argument("--m", type=int, nargs="+", default=list(SEED_M))
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--planners", nargs="+", default=list(ORDER), choices=ORDER)
+    parser.add_argument("--seed", type=int, default=1)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    pin_one_core()
+    from testbed.executors import make_executor
+    from testbed.planning.planners import get_planner
+    from testbed.planning.problem import PlanningProblem
+
+    print(f"criterion + gradient throughput (one core): {_gradient_rate(PlanningProblem):,.0f} "
+          f"plan evaluations/s for m = 12")
+    print(f"\ngeometric scenario, {args.workers} worker processes, seed {args.seed}"
+          f"{', QUICK budgets' if args.quick else ', the seed paper budgets'}\n")
+    header = (f"{'m':>3} {'planner':<9} {'rho0 min':>9} {'mean':>8} {'max':>8} {'evals':>10} "
+              f"{'time':>8} | {'seed min':>8} {'mean':>7} {'max':>7} {'1 core':>7} {'12 core':>7}")
+    print(header)
+    print("-" * len(header))
+    best_known: dict[int, tuple[float, str]] = {}
+    hybrid_result: dict[int, tuple[float, float]] = {}
+    with make_executor(args.workers) as executor:
+        for m in args.m:
+            problem = PlanningProblem("geometric", m)
+            for name in args.planners:
+                planner = get_planner(name)()
+                if args.quick:
+                    planner = planner.with_budget(QUICK[name])
+                plan = planner.plan(problem, args.seed, executor)
+                out = plan.outcomes
+                if plan.rho0_mm < best_known.get(m, (np.inf, ""))[0]:
+                    best_known[m] = (plan.rho0_mm, name)
+                if name == "hybrid":
+                    hybrid_result[m] = (plan.rho0_mm, plan.wall_time_s)
+                print(f"{m:>3} {name:<9} {plan.rho0_mm:>9.5f} {out.get('mean', np.nan):>8.5f} "
+                      f"{out.get('max', np.nan):>8.5f} {plan.evaluations:>10,} "
+                      f"{plan.wall_time_s:>7.1f}s | {_seed_columns(name, m)}", flush=True)
+        if 12 in args.m:
+            print("\nreduction of problem dimension (seed Table 4), m = 12 = m0 x k, hybrid for m0:")
+            from testbed.planning.planners import factorization_table
+
+            inner = get_planner("hybrid")()
+            if args.quick:
+                inner = inner.with_budget(QUICK["hybrid"])
+            table = factorization_table(PlanningProblem("geometric", 12), inner, args.seed, executor)
+            print(table.to_string(index=False, float_format=lambda v: f"{v:.5f}"))
+    print()
+    for m, (rho0, wall) in hybrid_result.items():
+        best, who = best_known[m]
+        print(f"hybrid m = {m}: rho0 {rho0:.5f} mm in {wall:.1f} s, {100 * (rho0 / best - 1):+.2f} % "
+              f"from the best of this run ({best:.5f} mm, {who})"
+              + (f"; the seed: {SEED_HYBRID_M12}" if m == 12 else ""))
+    return 0
+
+
+def _seed_columns(name: str, m: int) -> str:
+    if m not in SEED_M or name not in SEED_RHO0:
+        return ""
+    i = SEED_M.index(m)
+    lo, mean, hi = SEED_RHO0[name][i]
+    parallel = SEED_PARALLEL_TIME.get(name, ("-",) * 4)[i]
+    return f"{lo:>8.4f} {mean:>7.4f} {hi:>7.4f} {SEED_TIME[name][i]:>7} {parallel:>7}"
+
+
+def _gradient_rate(problem_type, m: int = 12, plans: int = 2000) -> float:
+    from testbed.planning.objective import Objective
+
+    problem = problem_type("geometric", m)
+    objective = Objective(problem)
+    q, force = problem.sample_experiments(np.random.default_rng(0), plans * m)
+    q, force = q.reshape(plans, m, 6), force.reshape(plans, m)
+    objective.search_terms(q[:10], force[:10], 1.0)  # warm up
+    start = time.perf_counter()
+    objective.search_terms(q, force, 1.0)
+    return plans / (time.perf_counter() - start)
