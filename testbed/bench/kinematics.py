@@ -62,5 +62,6 @@ def main(argv: list[str] | None = None) -> int:
     print(f"kinematics benchmark, N = {args.n:,} configurations, one core")
     print(f"  SMR positions:                     {args.n / t_pos:12,.0f} /s")
     print(f"  identification Jacobians (paper9): {args.n / t_jac:12,.0f} /s   (target >= 200,000)")
-    print(f"  pinocchio, one call per pose:      {len(subset) / t_pin:12,.0f} /s   (reference: 6 joint columns only)")
+    print(f"  pinocchio, one call per pose:      {len(subset) / t_pin:12,.0f} /s   "
+          "(reference: 6 joint columns only)")
     return 0

@@ -1,28 +1,89 @@
-"""``python -m testbed.campaign``: plan, simulate, identify, validate and report in one command."""
+"""``python -m testbed.campaign``: plan, simulate, identify, validate, render and report."""
 
 from __future__ import annotations
 
+import argparse
 import sys
+import time
+from pathlib import Path
 
-STAGES = (
-    "plan 12 measurement poses for the geometric scenario with the hybrid planner",
-    "simulate the laser-tracker measurements on a perturbed KR 270 in MuJoCo",
-    "identify the 9 geometric parameters with pinocchio's nominal model",
-    "validate the predicted accuracy rho0 with 1,000 Monte-Carlo trials",
-    "render the poses and write the report",
-)
+from testbed.commands.common import reports_errors
+
+QUICK = {"trials": 200, "settings": {"runs": 10, "evolution": {"generations": 10}}}
 
 
-def main(argv: list[str] | None = None) -> int:
-    print("The campaign will:")
-    for number, stage in enumerate(STAGES, 1):
-        print(f"  {number}. {stage}")
-    print(
-        "error: the campaign is not assembled yet; its stages are being built "
-        "(see python -m testbed --help for the tools that exist)",
-        file=sys.stderr,
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m testbed.campaign",
+        description="Run a whole calibration campaign: plan the poses, simulate the tracker "
+        "measurements in MuJoCo, identify with pinocchio's nominal model, validate rho0 by "
+        "Monte-Carlo, render the poses and write a report.",
     )
-    return 1
+    parser.add_argument("--scenario", choices=("geometric", "elastostatic", "combined"), default=None,
+                        help="default: geometric (or the config file's)")
+    parser.add_argument("--config", type=Path, help="TOML file with any setting of the campaign")
+    parser.add_argument("--planner", help="random, gradient, genetic, hybrid (default), exchange")
+    parser.add_argument("--m", type=int, help="number of measurements (default 12)")
+    parser.add_argument("--repeat", type=int, metavar="K", help="plan m/K poses, measure each K times")
+    parser.add_argument("--trials", type=int, metavar="N", help="Monte-Carlo trials (default 1000)")
+    parser.add_argument("--seed", type=int, metavar="S", help="seed of every random choice (default 0)")
+    parser.add_argument("--workers", type=int, metavar="W", help="local processes, 0 = all cores")
+    parser.add_argument("--dask", metavar="ADDRESS", help="scheduler of an existing Dask cluster")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="results folder (default results/<scenario>-<UTC timestamp>)")
+    parser.add_argument("--quick", action="store_true", help="small budgets for a first look")
+    parser.add_argument("--no-render", action="store_true", help="skip the pose snapshots")
+    parser.add_argument("--resume", action="store_true",
+                        help="finish the interrupted campaign in --out with its saved configuration")
+    return parser
+
+
+@reports_errors
+def main(argv: list[str] | None = None) -> int:
+    from testbed.campaign.config import load_config, merge
+    from testbed.campaign.run import Campaign, check_folder
+    from testbed.errors import InputError
+
+    args = _parser().parse_args(argv)
+    if args.resume:
+        if args.out is None:
+            raise InputError("--resume needs --out DIR, the folder of the campaign to finish")
+        given = [o for o in ("scenario", "config", "planner", "m", "repeat", "trials", "seed")
+                 if getattr(args, o) is not None] + (["quick"] if args.quick else [])
+        if given:
+            raise InputError(f"--resume continues the saved configuration; drop --{', --'.join(given)}")
+        folder = check_folder(args.out, resume=True)
+        config = load_config(folder.config)
+    else:
+        config = load_config(args.config, args.scenario)
+        overrides: dict = {"plan": {}, "validation": {}, "run": {}}
+        if args.quick:
+            overrides["validation"]["trials"] = QUICK["trials"]
+            if config.plan.planner == (args.planner or config.plan.planner) == "hybrid":
+                overrides["plan"]["settings"] = QUICK["settings"] | config.plan.settings
+        for key, section in (("planner", "plan"), ("m", "plan"), ("repeat", "plan"),
+                             ("trials", "validation"), ("seed", "run"), ("workers", "run"),
+                             ("dask", "run")):
+            if getattr(args, key) is not None:
+                overrides[section][key] = getattr(args, key)
+        if args.no_render:
+            overrides["run"]["render"] = False
+        config = merge(config, {k: v for k, v in overrides.items() if v}, source="command line")
+        out = args.out or Path("results") / (
+            f"{config.scenario.name}-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}")
+        folder = check_folder(out, resume=False)
+    campaign = Campaign(config, folder, workers=args.workers, dask=args.dask,
+                        render=False if args.no_render else None, progress=sys.stderr.isatty())
+    summary = campaign.run()
+    print(f"campaign finished: {folder.root}")
+    print(f"  report       {folder.root / 'report.html'}  (and report.md)")
+    print(f"  rho0 predicted  {summary['rho0_predicted_mm']:.5f} mm (seed eq. 14, m = {summary['m']})")
+    low, high = summary["rho0_ci95_mm"]
+    print(f"  rho0 empirical  {summary['rho0_empirical_mm']:.5f} mm, 95 % interval "
+          f"[{low:.5f}, {high:.5f}] mm over {summary['trials']} trials")
+    print(f"  test pose error before calibration {summary['error_before_mm']:.4f} mm, after "
+          f"{summary['error_after_mm']:.5f} mm")
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,170 @@
+"""The campaign report: ``report.md`` beside its figures, and a self-contained ``report.html``."""
+
+from __future__ import annotations
+
+import base64
+import html
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from testbed.atomic import write_text
+from testbed.campaign import figures
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    """Everything the report shows; every number comes from the campaign's own files."""
+
+    summary: dict
+    plan: pd.DataFrame  # the experiments, in the plan.csv columns
+    trials: pd.DataFrame  # Monte-Carlo trials with err_mm
+    identified: pd.DataFrame  # parameter, estimate, std, unit, truth
+    history: pd.DataFrame | None  # time_s, best_rho0_mm
+    criteria: dict  # classical criteria of the plan, by name
+    contact_sheet: Path | None
+
+
+def write_report(inputs: ReportInputs, out_dir: Path) -> tuple[Path, Path]:
+    """Write ``report.md``, ``figures/*.png`` and ``report.html`` into ``out_dir``."""
+    s = inputs.summary
+    images = {
+        "errors": figures.error_histogram(
+            inputs.trials, s["rho0_predicted_mm"], s["rho0_empirical_mm"], tuple(s["rho0_ci95_mm"]),
+            s["error_before_mm"],
+        ),
+        "parameters": figures.parameters_against_truth(inputs.identified),
+    }
+    if inputs.history is not None and len(inputs.history):
+        images["convergence"] = figures.convergence(inputs.history)
+    figure_dir = out_dir / "figures"
+    figure_dir.mkdir(parents=True, exist_ok=True)
+    for name, data in images.items():
+        _write_bytes(figure_dir / f"{name}.png", data)
+    sheet = inputs.contact_sheet if inputs.contact_sheet and inputs.contact_sheet.is_file() else None
+
+    sections = _sections(inputs)
+    md = [f"# Calibration campaign — {s['scenario']} scenario", ""]
+    html_parts = [f"<h1>Calibration campaign — {html.escape(s['scenario'])} scenario</h1>"]
+    for title, text, table, image in sections(images, sheet):
+        md += [f"## {title}", ""]
+        html_parts.append(f"<h2>{html.escape(title)}</h2>")
+        if text:
+            md += [text, ""]
+            html_parts.append(f"<p>{html.escape(text)}</p>")
+        if table is not None:
+            md += [table.to_markdown(index=False) if _has_tabulate() else _markdown_table(table), ""]
+            html_parts.append(table.to_html(index=False, border=0, classes="t", float_format=_fmt))
+        if image is not None:
+            rel, data = image
+            md += [f"![{title}]({rel})", ""]
+            encoded = base64.b64encode(data).decode("ascii")
+            html_parts.append(f'<img alt="{html.escape(title)}" src="data:image/png;base64,{encoded}">')
+    md_path, html_path = out_dir / "report.md", out_dir / "report.html"
+    write_text(md_path, "\n".join(md))
+    write_text(html_path, _HTML.format(title=html.escape(s["scenario"]), body="\n".join(html_parts)))
+    return md_path, html_path
+
+
+def _sections(inputs: ReportInputs):
+    s = inputs.summary
+
+    def build(images, sheet):
+        headline = pd.DataFrame(
+            {
+                "quantity": [
+                    "ρ0 predicted (seed eq. 14)", "ρ0 empirical (Monte-Carlo RMS)", "95 % interval",
+                    "ratio empirical / predicted", "error at the test pose before calibration",
+                    "error at the test pose after this campaign's calibration", "trials",
+                ],
+                "value": [
+                    f"{s['rho0_predicted_mm']:.5f} mm", f"{s['rho0_empirical_mm']:.5f} mm",
+                    f"[{s['rho0_ci95_mm'][0]:.5f}, {s['rho0_ci95_mm'][1]:.5f}] mm",
+                    f"{s['rho0_ratio']:.4f}", f"{s['error_before_mm']:.4f} mm",
+                    f"{s['error_after_mm']:.5f} mm", f"{s['trials']}",
+                ],
+            }
+        )
+        verdict = (
+            "The predicted accuracy lies inside the Monte-Carlo 95 % interval."
+            if s["rho0_ci95_mm"][0] <= s["rho0_predicted_mm"] <= s["rho0_ci95_mm"][1]
+            else "The predicted accuracy lies OUTSIDE the Monte-Carlo 95 % interval: the linear "
+            "model of the plan does not describe this robot well; see the parameters below."
+        )
+        yield "Headline", verdict, headline, None
+        yield "Monte-Carlo validation", (
+            "Test-pose position errors of the compensated model over the trials, each with fresh "
+            "tracker noise on the same simulated robot; the bar chart sets them against the error "
+            "before calibration."
+        ), None, ("figures/errors.png", images["errors"])
+        plan = inputs.plan.copy()
+        plan.insert(0, "pose", range(1, len(plan) + 1))
+        yield "The plan", (
+            f"{len(plan)} experiments from the {s['planner']} planner ({s['planner_evaluations']} "
+            f"criterion evaluations in {s['time_plan_s']:.1f} s)."
+        ), plan.round(3), None
+        if sheet is not None:
+            yield "Poses", "Each measurement pose rendered from the MuJoCo scene.", None, (
+                f"snapshots/{sheet.name}", sheet.read_bytes())
+        yield "Identified parameters", (
+            "One identification from this campaign's measurements against the simulated truth "
+            "(which the estimator never saw), with ±2σ of eq. 11."
+        ), inputs.identified, ("figures/parameters.png", images["parameters"])
+        if "convergence" in images:
+            yield "Planner convergence", None, None, ("figures/convergence.png", images["convergence"])
+        crit = pd.DataFrame({"criterion": list(inputs.criteria), "value": list(inputs.criteria.values())})
+        yield "Classical criteria of the plan", (
+            "For comparison with ρ0: the design-of-experiments criteria the literature optimises."
+        ), crit, None
+        timing = pd.DataFrame(
+            {"stage": [k[5:-2] for k in s if k.startswith("time_")],
+             "seconds": [round(s[k], 2) for k in s if k.startswith("time_")]}
+        )
+        yield "Timing", None, timing, None
+
+    return build
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.6g}"
+
+
+def _has_tabulate() -> bool:
+    try:
+        import tabulate  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _markdown_table(frame: pd.DataFrame) -> str:
+    def cell(v):
+        return _fmt(v) if isinstance(v, float) else str(v)
+
+    head = "| " + " | ".join(map(str, frame.columns)) + " |"
+    rule = "|" + "---|" * len(frame.columns)
+    rows = ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join([head, rule, *rows])
+
+
+def _write_bytes(path: Path, data: bytes) -> None:
+    from testbed.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+
+_HTML = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>Calibration campaign — {title}</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
+table.t {{ border-collapse: collapse; font-size: 0.9em; }}
+table.t td, table.t th {{ padding: 0.2em 0.7em; border-bottom: 1px solid #ddd; text-align: right; }}
+img {{ max-width: 100%; }}
+</style></head>
+<body>
+{body}
+</body></html>
+"""

@@ -1,0 +1,121 @@
+"""The main job end to end: quick campaigns, resume after an interruption, refused configurations."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from testbed.campaign.__main__ import main
+from testbed.campaign.config import load_config, merge
+from testbed.campaign.run import Campaign, CampaignFolder, check_folder
+
+SUMMARY_KEYS = {
+    "rho0_predicted_mm", "rho0_empirical_mm", "rho0_ci95_mm", "rho0_ratio", "error_before_mm",
+    "error_after_mm", "time_plan_s", "time_validate_s", "versions", "criteria", "conditioning",
+}
+FILES = ["config.toml", "truth.json", "plan.csv", "plan.json", "measurements.csv", "identified.csv",
+         "mc_trials.csv", "summary.json", "report.md", "report.html"]
+
+QUICK = {"plan": {"settings": {"runs": 6, "evolution": {"generations": 8}}},
+         "validation": {"trials": 200, "chunk_trials": 50}, "run": {"workers": 1, "render": False}}
+
+
+def quick_config(scenario: str, seed: int = 3):
+    config = merge(load_config(None, scenario), QUICK)
+    return config.replace("run", seed=seed)
+
+
+@pytest.mark.parametrize("scenario", ["geometric", "elastostatic", "combined"])
+def test_quick_campaign_runs_end_to_end_and_its_prediction_holds(tmp_path, scenario):
+    out = tmp_path / scenario
+    summary = Campaign(quick_config(scenario), check_folder(out, resume=False)).run()
+    for name in FILES:
+        assert (out / name).is_file(), name
+    saved = json.loads((out / "summary.json").read_text())
+    assert SUMMARY_KEYS <= set(saved)
+    low, high = saved["rho0_ci95_mm"]
+    assert low <= saved["rho0_predicted_mm"] <= high
+    assert saved["error_after_mm"] < saved["error_before_mm"] / 10
+    assert summary == saved
+    assert "ρ0 predicted" in (out / "report.md").read_text()
+    assert "data:image/png;base64," in (out / "report.html").read_text()
+
+
+def test_command_line_quick_campaign_renders_snapshots(tmp_path, capsys):
+    out = tmp_path / "cli"
+    assert main(["--quick", "--m", "6", "--trials", "50", "--workers", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "rho0 predicted" in printed and "95 % interval" in printed
+    sheet = out / "snapshots" / "contact_sheet.png"
+    if (out / "snapshots" / "pose_01.png").is_file():  # rendering works on this machine
+        assert sheet.is_file() and len(list((out / "snapshots").glob("pose_*.png"))) == 6
+
+
+class Interrupt(KeyboardInterrupt):
+    pass
+
+
+def test_interrupted_campaign_resumes_to_the_same_figures(tmp_path):
+    straight = Campaign(quick_config("combined"), check_folder(tmp_path / "a", False)).run()
+
+    def stop_after_two(done: int) -> None:
+        if done == 2:
+            raise Interrupt
+
+    folder = check_folder(tmp_path / "b", False)
+    with pytest.raises(Interrupt):
+        Campaign(quick_config("combined"), folder).run(on_chunk=stop_after_two)
+    assert len(list(folder.chunks.glob("*.csv"))) == 2 and not folder.summary.exists()
+    assert main(["--resume", "--out", str(folder.root)]) == 0
+    resumed = json.loads(folder.summary.read_text())
+    for key in ("rho0_predicted_mm", "rho0_empirical_mm", "rho0_ci95_mm", "error_after_mm",
+                "error_before_mm", "plan_rho0_mm", "criteria"):
+        assert resumed[key] == straight[key], key
+
+
+def write_config(tmp_path, text: str):
+    path = tmp_path / "c.toml"
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("toml", "message"),
+    [
+        ("[plan]\nplaner = 'hybrid'\n", "unknown key 'planer' in [plan]; valid keys are planner, m"),
+        ("[scenario]\nsigma_mm = -0.01\n", "sigma_mm must be finite and >= 0"),
+        ("[plan]\nm = 2\n", "use m >= 3"),
+        ("[plan]\nplanner = 'annealing'\n", "unknown planner 'annealing'; choose one of"),
+        ("[plot]\nx = 1\n", "unknown section [plot]"),
+        ("[plan]\nsettings = { rns = 3 }\n", "unknown setting 'rns'; valid settings are runs"),
+    ],
+)
+def test_bad_configuration_is_refused_before_any_work(tmp_path, capsys, toml, message):
+    out = tmp_path / "out"
+    assert main(["--config", write_config(tmp_path, toml), "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_existing_folder_that_is_not_a_campaign_is_refused_and_kept(tmp_path, capsys):
+    out = tmp_path / "precious"
+    out.mkdir()
+    (out / "thesis.tex").write_text("keep me")
+    assert main(["--quick", "--out", str(out)]) == 2
+    assert "exists and is not a campaign; nothing was overwritten" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+
+
+def test_resume_of_a_folder_without_a_campaign_is_refused(tmp_path, capsys):
+    assert main(["--resume", "--out", str(tmp_path)]) == 2
+    assert "has no campaign.json" in capsys.readouterr().err
+
+
+def test_resolved_configuration_is_written_back_and_reads_the_same(tmp_path):
+    folder = CampaignFolder(tmp_path / "c")
+    config = quick_config("geometric")
+    Campaign(config, check_folder(folder.root, False)).run()
+    again = load_config(folder.config)
+    assert again.plan.settings["runs"] == 6 and again.plan.settings["evolution"]["generations"] == 8
+    assert again.replace("plan", settings={}) == config.replace("plan", settings={})
