@@ -44,7 +44,7 @@ class View:
 
     azimuth_deg: float = -125.0
     elevation_deg: float = -15.0
-    margin: float = 0.95
+    margin: float = 0.72
 
 
 class SnapshotRenderer:

@@ -39,7 +39,7 @@ def test_quick_campaign_runs_end_to_end_and_its_prediction_holds(tmp_path, scena
     assert saved["error_after_mm"] < saved["error_before_mm"] / 10
     assert summary == saved
     assert "ρ0 predicted" in (out / "report.md").read_text()
-    assert "data:image/png;base64," in (out / "report.html").read_text()
+    assert "base64," in (out / "report.html").read_text()
 
 
 def test_command_line_quick_campaign_renders_snapshots(tmp_path, capsys):

@@ -59,8 +59,9 @@ def write_report(inputs: ReportInputs, out_dir: Path) -> tuple[Path, Path]:
         if image is not None:
             rel, data = image
             md += [f"![{title}]({rel})", ""]
+            mime, data = _compact(data)
             encoded = base64.b64encode(data).decode("ascii")
-            html_parts.append(f'<img alt="{html.escape(title)}" src="data:image/png;base64,{encoded}">')
+            html_parts.append(f'<img alt="{html.escape(title)}" src="data:{mime};base64,{encoded}">')
     md_path, html_path = out_dir / "report.md", out_dir / "report.html"
     write_text(md_path, "\n".join(md))
     write_text(html_path, _HTML.format(title=html.escape(s["scenario"]), body="\n".join(html_parts)))
@@ -124,6 +125,18 @@ def _sections(inputs: ReportInputs):
         yield "Timing", None, timing, None
 
     return build
+
+
+def _compact(png: bytes) -> tuple[str, bytes]:
+    """Large renders go into the HTML as JPEG (a tenth of the size); plots stay PNG."""
+    if len(png) < 400_000:
+        return "image/png", png
+    import cv2
+    import numpy as np
+
+    image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
+    ok, jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 85])
+    return ("image/jpeg", jpeg.tobytes()) if ok else ("image/png", png)
 
 
 def _fmt(value: float) -> str:

@@ -28,6 +28,7 @@ from testbed.campaign.planner_settings import build_planner, planner_settings
 from testbed.errors import InputError
 
 MARKER = "campaign.json"
+SNAPSHOT_SIZE = (480, 360)  # px; twelve of them make a readable contact sheet
 FORMAT = "testbed-campaign-1"
 
 
@@ -201,7 +202,8 @@ class Campaign:
 
         experiments = self._experiments()
         paths = render_experiments(experiments, self.folder.snapshots,
-                                   test_pose_q_rad=self.scenario.test_pose_rad)
+                                   test_pose_q_rad=self.scenario.test_pose_rad,
+                                   width=SNAPSHOT_SIZE[0], height=SNAPSHOT_SIZE[1])
         if paths:
             contact_sheet(paths, self.folder.snapshots / "contact_sheet.png")
         else:
