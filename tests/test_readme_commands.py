@@ -23,3 +23,19 @@ def test_readme_starts_with_a_run_command_and_a_test_command():
 def test_ci_runs_the_readme_test_command_verbatim():
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     assert readme_commands()[1] in ci
+
+
+def test_readme_cell_configuration_is_a_valid_campaign_configuration(tmp_path):
+    import tomllib
+
+    from testbed.campaign.config import load_config
+    from testbed.campaign.run import Campaign, check_folder
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    (block,) = re.findall(r"```toml\n(.+?)\n```", text, flags=re.S)
+    path = tmp_path / "cell.toml"
+    path.write_text(block)
+    config = load_config(path)
+    box = tomllib.loads(block)["constraints"]["workspace_box_mm"]
+    assert [list(corner) for corner in config.constraints.workspace_box_mm] == box
+    Campaign(config, check_folder(tmp_path / "out", resume=False))  # validates without running
