@@ -5,9 +5,8 @@ Every stage writes its files atomically into the campaign folder and records its
 written in chunks, so an interrupted campaign resumes where it stopped and ends with the same
 numbers as an uninterrupted one (every random stream derives from the seed alone).
 
-Random streams: ``SeedSequence(seed).spawn(4)`` gives the truth (0), the tracker noise of the
-campaign's own measurements (1), the planner (2) and the Monte-Carlo trials (3); streams 0 and 1
-are those of ``python -m testbed measure --seed S``.
+Random streams: those of :mod:`testbed.seeds`, shared with ``python -m testbed measure`` and
+``validate``: the same seed gives the same truth, measurements and trials.
 """
 
 from __future__ import annotations
@@ -26,6 +25,7 @@ from testbed.atomic import write_csv, write_json, write_text
 from testbed.campaign.config import CampaignConfig, to_toml
 from testbed.campaign.planner_settings import build_planner, planner_settings
 from testbed.errors import InputError
+from testbed.seeds import streams
 
 MARKER = "campaign.json"
 SNAPSHOT_SIZE = (480, 360)  # px; twelve of them make a readable contact sheet
@@ -101,8 +101,7 @@ class Campaign:
         self.dask = (config.run.dask if dask is None else dask) or None
         self.render = config.run.render if render is None else render
         self.progress = progress
-        streams = np.random.SeedSequence(config.run.seed).spawn(4)
-        self.truth_seed, self.noise_seed, self.plan_seed, self.mc_seed = streams
+        self.seeds = streams(config.run.seed)
 
     def run(self, on_chunk=None) -> dict:
         """Run (or finish) every stage; returns the summary.
@@ -137,7 +136,7 @@ class Campaign:
     def _truth(self):
         from testbed.truth import TrueRobot
 
-        truth = TrueRobot.draw(np.random.default_rng(self.truth_seed), self.scenario.truth)
+        truth = TrueRobot.draw(np.random.default_rng(self.seeds.truth), self.scenario.truth)
         truth.write_json(self.folder.truth)
 
     def _plan(self):
@@ -146,8 +145,7 @@ class Campaign:
         progress = self._bar(f"plan ({self.config.plan.planner})")
         with make_executor(self.workers, self.dask) as executor:
             try:
-                plan = self.planner.plan(self.problem, int(self.plan_seed.generate_state(1)[0]),
-                                         executor, progress)
+                plan = self.planner.plan(self.problem, self.seeds.planner_seed, executor, progress)
             finally:
                 if progress is not None:
                     progress.close()
@@ -156,7 +154,7 @@ class Campaign:
 
     def _measure(self):
         measurements = self.tracker.measure(self._simulated(), self._experiments(),
-                                            np.random.default_rng(self.noise_seed))
+                                            np.random.default_rng(self.seeds.measurement_noise))
         write_csv(self.folder.measurements, measurements)
 
     def _identify(self):
@@ -292,7 +290,8 @@ class Campaign:
             from testbed.montecarlo import MonteCarloValidation
 
             self._mc = MonteCarloValidation.prepare(self._experiments(), self.scenario,
-                                                    self._simulated(), self.tracker, self.mc_seed)
+                                                    self._simulated(), self.tracker,
+                                                    self.seeds.monte_carlo)
         return self._mc
 
     def _chunk_path(self, index: int) -> Path:

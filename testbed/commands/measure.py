@@ -7,10 +7,11 @@ The plan has the columns ``q1_deg … q6_deg`` and optionally ``fx_N fy_N fz_N m
 (missing: zero). Every row is checked before anything is simulated (numbers, joint limits, the
 2650 N rating), and the outputs are written atomically: on any error no output file is left.
 
-Seeds: ``numpy.random.SeedSequence(S).spawn(2)`` gives two independent streams, the first draws the
-true robot from the scenario's ``truth`` spec, the second the tracker noise (through
-``LaserTracker.observe``, as the Monte-Carlo validation draws it). The same S gives the same robot
-and the same measurements bit for bit; a different σ changes the noise scale, not the robot.
+Seeds: the first two of the named streams of :mod:`testbed.seeds` (``SeedSequence(S).spawn(4)``):
+the first draws the true robot from the scenario's ``truth`` spec, the second the tracker noise
+(through ``LaserTracker.observe``), exactly as ``python -m testbed.campaign --seed S`` does. The
+same S gives the same robot and the same measurements bit for bit; a different σ changes the
+noise scale, not the robot.
 """
 
 from __future__ import annotations
@@ -57,6 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     from testbed.experiment_set import ExperimentSet
     from testbed.robot_model import load_robot
     from testbed.scenarios import get_scenario
+    from testbed.seeds import streams
     from testbed.simulated_robot import SimulatedRobot
     from testbed.tracker import LaserTracker
     from testbed.truth import TrueRobot
@@ -74,9 +76,9 @@ def main(argv: list[str] | None = None) -> int:
     robot = load_robot()
     experiments = ExperimentSet.read_csv(args.plan, robot, max_force_n=RATED_FORCE_N)
 
-    truth_stream, noise_stream = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(2)
-    )
+    seeds = streams(args.seed)
+    truth_stream = np.random.default_rng(seeds.truth)
+    noise_stream = np.random.default_rng(seeds.measurement_noise)
     truth_spec = replace(scenario.truth, gravity=scenario.truth.gravity or args.gravity)
     truth = replace(TrueRobot.draw(truth_stream, truth_spec, robot),
                     metadata={"scenario": scenario.name, "seed": args.seed})

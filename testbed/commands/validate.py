@@ -3,11 +3,12 @@
     python -m testbed validate --plan plan.csv --scenario NAME --trials N --seed S --out mc.csv
                                [--truth truth.json] [--sigma-mm 0.03]
 
-The true robot is drawn from the scenario like ``python -m testbed measure`` draws it: from the
-first of ``numpy.random.SeedSequence(S).spawn(2)`` (or read from ``--truth``, e.g. the file that
-``measure --truth-out`` wrote). The trials' noise comes from the second stream, trial i from its
-i-th spawned child. Writes one row per trial (mc.csv, atomically) and prints ρ0 predicted, ρ0
-empirical with its 95 % interval, and their ratio.
+The true robot is drawn from the scenario like ``python -m testbed measure`` draws it, from the
+seed's truth stream (:mod:`testbed.seeds`), or read from ``--truth`` (e.g. the file that
+``measure --truth-out`` wrote). The trials' noise comes from the seed's Monte-Carlo stream, trial i
+from its i-th spawned child, as in ``python -m testbed.campaign --seed S``. Writes one row per
+trial (mc.csv, atomically) and prints ρ0 predicted, ρ0 empirical with its 95 % interval, and their
+ratio.
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     from testbed.montecarlo import validate_plan
     from testbed.robot_model import load_robot
     from testbed.scenarios import get_scenario
+    from testbed.seeds import streams
     from testbed.simulated_robot import SimulatedRobot
     from testbed.tracker import LaserTracker
     from testbed.truth import TrueRobot
@@ -68,13 +70,13 @@ def main(argv: list[str] | None = None) -> int:
     if not scenario.loaded and experiments.is_loaded:
         raise InputError(f"{args.plan}: the '{scenario.name}' scenario has no loads, but the plan "
                          f"has nonzero load columns; use the elastostatic or combined scenario")
-    truth_seed, noise_seed = np.random.SeedSequence(args.seed).spawn(2)
+    seeds = streams(args.seed)
     if args.truth is not None:
         truth = TrueRobot.read_json(args.truth)
     else:
-        truth = TrueRobot.draw(np.random.default_rng(truth_seed), scenario.truth, robot)
+        truth = TrueRobot.draw(np.random.default_rng(seeds.truth), scenario.truth, robot)
     result = validate_plan(experiments, scenario, SimulatedRobot(truth, robot), tracker,
-                           trials=args.trials, seed=noise_seed, robot=robot)
+                           trials=args.trials, seed=seeds.monte_carlo, robot=robot)
     write_csv(args.out, result.frame)
     print(result.summary())
     print(f"prediction inside the interval: {'yes' if result.predicted_inside else 'NO'}; "
