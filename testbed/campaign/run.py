@@ -11,6 +11,7 @@ Random streams: those of :mod:`testbed.seeds`, shared with ``python -m testbed m
 
 from __future__ import annotations
 
+import functools
 import json
 import platform
 import time
@@ -153,7 +154,7 @@ class Campaign:
         return {"evaluations": int(plan.evaluations)}
 
     def _measure(self):
-        measurements = self.tracker.measure(self._simulated(), self._experiments(),
+        measurements = self.tracker.measure(self._simulated, self._experiments(),
                                             np.random.default_rng(self.seeds.measurement_noise))
         write_csv(self.folder.measurements, measurements)
 
@@ -168,7 +169,7 @@ class Campaign:
     def _validate(self, on_chunk):
         from testbed.executors import make_executor
 
-        validation = self._validation()
+        validation = self._validation
         trials, size = self.config.validation.trials, self.config.validation.chunk_trials
         chunks = [np.arange(s, min(s + size, trials)) for s in range(0, trials, size)]
         self.folder.chunks.mkdir(exist_ok=True)
@@ -214,7 +215,7 @@ class Campaign:
         from testbed.criteria import CRITERIA
         from testbed.montecarlo import rms_confidence_interval
 
-        validation = self._validation()
+        validation = self._validation
         trials = pd.read_csv(self.folder.trials)
         empirical, low, high = rms_confidence_interval(trials["err_mm"].to_numpy())
         estimate = np.asarray(record["stages"]["identify"]["estimate"])
@@ -277,22 +278,20 @@ class Campaign:
 
         return ExperimentSet.read_csv(self.folder.plan)
 
+    @functools.cached_property
     def _simulated(self):
-        if not hasattr(self, "_simulated_robot"):
-            from testbed.simulated_robot import SimulatedRobot
-            from testbed.truth import TrueRobot
+        """The MuJoCo truth, built once from ``truth.json`` (so a resumed campaign has the same)."""
+        from testbed.simulated_robot import SimulatedRobot
+        from testbed.truth import TrueRobot
 
-            self._simulated_robot = SimulatedRobot(TrueRobot.read_json(self.folder.truth))
-        return self._simulated_robot
+        return SimulatedRobot(TrueRobot.read_json(self.folder.truth))
 
+    @functools.cached_property
     def _validation(self):
-        if not hasattr(self, "_mc"):
-            from testbed.montecarlo import MonteCarloValidation
+        from testbed.montecarlo import MonteCarloValidation
 
-            self._mc = MonteCarloValidation.prepare(self._experiments(), self.scenario,
-                                                    self._simulated(), self.tracker,
-                                                    self.seeds.monte_carlo)
-        return self._mc
+        return MonteCarloValidation.prepare(self._experiments(), self.scenario, self._simulated,
+                                            self.tracker, self.seeds.monte_carlo)
 
     def _chunk_path(self, index: int) -> Path:
         return self.folder.chunks / f"trials_{index:05d}.csv"
