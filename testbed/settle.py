@@ -30,7 +30,7 @@ import numpy as np
 
 from testbed.errors import ConvergenceError, InputError
 from testbed.robot_model import SMR_SITE
-from testbed.statics import Equilibrium, describe_experiment
+from testbed.statics import Equilibrium, describe_experiment, equilibria
 
 DEFAULT_VELOCITY_TOLERANCE = 1e-8  # [rad/s]
 DEFAULT_ACCELERATION_TOLERANCE = 1e-6  # [rad/s^2]
@@ -91,16 +91,7 @@ class PhysicsSettle:
             ConvergenceError: the arm was not at rest after ``max_time_s``, naming the
                 configuration and the load.
         """
-        q_cmd = np.asarray(q_cmd_rad, dtype=float).reshape(-1, 6)
-        w = np.asarray(wrench, dtype=float).reshape(-1, 6)
-        if w.shape != q_cmd.shape:
-            raise InputError(f"{len(q_cmd)} configurations but wrenches of shape {w.shape}")
-        qpos = np.empty_like(q_cmd)
-        smr = np.empty((len(q_cmd), 3))
-        steps = np.empty(len(q_cmd), dtype=int)
-        for i in range(len(q_cmd)):
-            qpos[i], smr[i], steps[i] = self._settle_one(q_cmd[i], w[i])
-        return Equilibrium(qpos, smr * 1000.0, steps)
+        return equilibria(self._settle_one, q_cmd_rad, wrench)
 
     def _settle_one(self, u: np.ndarray, w: np.ndarray):
         m, d = self.model, self._data

@@ -54,6 +54,24 @@ class Equilibrium:
     iterations: np.ndarray
 
 
+def equilibria(solve_one, q_cmd_rad, wrench) -> Equilibrium:
+    """Apply a one-experiment solver ``(u, w) -> (qpos [rad], smr [m], count)`` to a batch.
+
+    MuJoCo evaluates one configuration per call, so the loop is here once, for the static solve
+    and the physics settle alike.
+    """
+    q_cmd = np.asarray(q_cmd_rad, dtype=float).reshape(-1, 6)
+    w = np.asarray(wrench, dtype=float).reshape(-1, 6)
+    if w.shape != q_cmd.shape:
+        raise InputError(f"{len(q_cmd)} configurations but wrenches of shape {w.shape}")
+    qpos = np.empty_like(q_cmd)
+    smr = np.empty((len(q_cmd), 3))
+    counts = np.empty(len(q_cmd), dtype=int)
+    for i in range(len(q_cmd)):
+        qpos[i], smr[i], counts[i] = solve_one(q_cmd[i], w[i])
+    return Equilibrium(qpos, smr * 1000.0, counts)
+
+
 def gravity_is_on(model: mujoco.MjModel) -> bool:
     """Whether the model's links weigh: a nonzero gravity vector that is not disabled."""
     disabled = model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
@@ -123,16 +141,7 @@ class StaticSolver:
         Raises:
             ConvergenceError: naming the configuration and the load that did not converge.
         """
-        q_cmd = np.asarray(q_cmd_rad, dtype=float).reshape(-1, 6)
-        w = np.asarray(wrench, dtype=float).reshape(-1, 6)
-        if w.shape != q_cmd.shape:
-            raise InputError(f"{len(q_cmd)} configurations but wrenches of shape {w.shape}")
-        qpos = np.empty_like(q_cmd)
-        smr = np.empty((len(q_cmd), 3))
-        iterations = np.empty(len(q_cmd), dtype=int)
-        for i in range(len(q_cmd)):
-            qpos[i], smr[i], iterations[i] = self._solve_one(q_cmd[i], w[i])
-        return Equilibrium(qpos, smr * 1000.0, iterations)
+        return equilibria(self._solve_one, q_cmd_rad, wrench)
 
     def _solve_one(self, u: np.ndarray, w: np.ndarray):
         # Hot path (thousands of solves per second): cached views of MjData, no allocation that
