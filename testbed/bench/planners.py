@@ -13,28 +13,15 @@ import time
 
 import numpy as np
 
+from experiments.seed_tables import (
+    SEED_HYBRID_M12,
+    SEED_M,
+    SEED_PARALLEL_TIME,
+    SEED_RHO0,
+    SEED_TIME,
+)
 from testbed.bench.single_core import pin_one_core
 
-# The seed's Tables 1-3 for m = 3, 4, 6, 12: rho0 min/mean/max [mm], time on one core, on twelve.
-SEED_RHO0 = {
-    "random": ((0.0825, 1.9155, 29.878), (0.0607, 0.1939, 14.9746), (0.0519, 0.0905, 0.5608),
-               (0.0360, 0.0500, 0.0804)),
-    "gradient": ((0.0637, 0.0862, 0.6534), (0.0521, 0.0610, 0.2333), (0.0426, 0.0477, 0.1319),
-                 (0.0302, 0.0335, 0.0681)),
-    "genetic": ((0.0638, 0.0689, 0.0802), (0.0521, 0.0529, 0.0615), (0.0427, 0.0433, 0.0446),
-                (0.0301, 0.0305, 0.0309)),
-}
-SEED_TIME = {
-    "random": ("41s", "47s", "1min", "1.7min"),
-    "gradient": ("24.2h", "37.5h", "56.3h", "103.6h"),
-    "genetic": ("6.5h", "8.3h", "10.5h", "15.4h"),
-}
-SEED_PARALLEL_TIME = {
-    "gradient": ("2.1h", "3.2h", "4.9h", "8.9h"),
-    "genetic": ("36min", "41min", "52min", "1.5h"),
-}
-SEED_HYBRID_M12 = "1.6h"
-SEED_M = (3, 4, 6, 12)
 QUICK = {"random": 1_000, "gradient": 200, "genetic": 20, "hybrid": 20, "exchange": 4}
 ORDER = ("random", "gradient", "genetic", "hybrid", "exchange")
 

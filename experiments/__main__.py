@@ -1,0 +1,61 @@
+"""``python -m experiments``: every experiment in turn, then ``REPORT.md``.
+
+Options as for each experiment (``--quick``, ``--out``, ``--workers``, ``--seed``, ``--trials``),
+plus ``--only NAME ...``. Each experiment's wall time and the total go to ``runtime.json`` in the
+results folder (the report quotes them); the report is then rebuilt from the CSVs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import platform
+import time
+
+from experiments.common import SEED, make_options
+from testbed.atomic import write_json
+from testbed.commands.common import reports_errors
+
+# Cheap ones first, so that a failure surfaces early; Table 1-3 (the longest) last.
+EXPERIMENTS = ("table4_repetition", "figure1_ga", "figure2_hybrid", "unmodelled_errors",
+               "criteria_comparison", "table1_efficiency")
+
+
+@reports_errors
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m experiments", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--out", default=None)
+    parser.add_argument("--workers", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=SEED)
+    parser.add_argument("--trials", type=int, default=None)
+    parser.add_argument("--only", nargs="+", choices=EXPERIMENTS, default=list(EXPERIMENTS))
+    args = parser.parse_args(argv)
+    options = make_options(args.quick, args.out, args.workers, args.seed, args.trials)
+    from testbed.bench.single_core import pin_one_core
+
+    pin_one_core()
+    times = {}
+    start = time.perf_counter()
+    for name in args.only:
+        print(f"{name}: {'quick' if options.quick else 'full'} budgets -> {options.out}", flush=True)
+        begin = time.perf_counter()
+        importlib.import_module(f"experiments.{name}").run(options)
+        times[name] = round(time.perf_counter() - begin, 1)
+        print(f"{name}: {times[name]:.1f} s", flush=True)
+    total = round(time.perf_counter() - start, 1)
+    write_json(options.out / "runtime.json", {
+        "experiments_s": times, "total_s": total, "quick": options.quick, "seed": options.seed,
+        "trials": options.trials, "workers": options.workers, "cpu_count": os.cpu_count(),
+        "python": platform.python_version(), "machine": platform.machine(),
+    })
+    from experiments import report
+
+    report.write_report(options.out)
+    print(f"all experiments: {total:.1f} s; report {options.out / 'REPORT.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,216 @@
+"""What every experiment shares: its options, the Monte-Carlo check of a plan, and table output.
+
+Every experiment is ``python -m experiments.<name> [--quick] [--out DIR] [--workers W] [--seed S]
+[--trials N]``: the paper's budgets by default, small ones with ``--quick`` (seconds; the tests
+run those), results into ``results/paper/`` unless ``--out`` says otherwise. Each writes its
+tables through :func:`write_table` (one CSV and one Markdown file, atomically) and returns the
+names of the files it wrote.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+
+matplotlib.use("Agg")  # off-screen: experiments run on machines without a display
+
+from testbed.atomic import atomic_path, write_csv, write_text  # noqa: E402
+from testbed.errors import ConvergenceError, IdentifiabilityError, InputError
+
+RESULTS = Path(__file__).resolve().parent.parent / "results" / "paper"
+SEED = 2026  # the committed seed of every experiment (each derives its own streams from it)
+TRIALS = 1000  # Monte-Carlo trials per checked plan (the issue's 1,000)
+QUICK_TRIALS = 50
+QUICK_BUDGET = {"random": 200, "gradient": 4, "genetic": 3, "hybrid": 4, "exchange": 2}
+QUICK_ITERATIONS = 20  # gradient steps per start at --quick (the paper's budgets use 300)
+MC_COLUMNS = ("mc_rho0_mm", "mc_ci_low_mm", "mc_ci_high_mm", "mc_ratio")
+
+
+@dataclass(frozen=True)
+class Options:
+    """Parsed options of one experiment.
+
+    Attributes:
+        quick: Small budgets (seconds) instead of the paper's.
+        out: Folder of the results.
+        workers: Worker processes of the executor (0 = every core, 1 = serial).
+        seed: Root seed of every random stream of the experiment.
+        trials: Monte-Carlo trials per checked plan.
+    """
+
+    quick: bool
+    out: Path
+    workers: int
+    seed: int
+    trials: int
+
+    def executor(self):
+        from testbed.executors import make_executor
+
+        return make_executor(self.workers)
+
+
+def parse_options(prog: str, description: str, argv: list[str] | None) -> Options:
+    """Parse the shared options; raises InputError for values that leave nothing to run."""
+    parser = argparse.ArgumentParser(prog=f"python -m experiments.{prog}", description=description)
+    parser.add_argument("--quick", action="store_true", help="small budgets (seconds), for tests")
+    parser.add_argument("--out", type=Path, default=None,
+                        help=f"results folder (default {RESULTS}; --quick requires one)")
+    parser.add_argument("--workers", type=int, default=0, help="worker processes, 0 = all cores")
+    parser.add_argument("--seed", type=int, default=SEED)
+    parser.add_argument("--trials", type=int, default=None,
+                        help=f"Monte-Carlo trials per plan (default {TRIALS}, {QUICK_TRIALS} quick)")
+    args = parser.parse_args(argv)
+    return make_options(args.quick, args.out, args.workers, args.seed, args.trials)
+
+
+def entry_point(name: str, doc: str, run):
+    """The ``main(argv) -> int`` of an experiment module whose work is ``run(options)``.
+
+    BLAS is pinned to one thread, so that serial wall times are one core's; testbed errors print
+    their message and return 2.
+    """
+    from testbed.bench.single_core import pin_one_core
+    from testbed.commands.common import reports_errors
+
+    @reports_errors
+    def main(argv: list[str] | None = None) -> int:
+        options = parse_options(name, doc.strip().splitlines()[0], argv)
+        pin_one_core()
+        print(f"{name}: {'quick' if options.quick else 'full'} budgets, seed {options.seed}, "
+              f"{options.trials} Monte-Carlo trials -> {options.out}", flush=True)
+        for written in run(options):
+            print(f"  wrote {options.out / written}")
+        return 0
+
+    return main
+
+
+def make_options(quick: bool = False, out: Path | None = None, workers: int = 0,
+                 seed: int = SEED, trials: int | None = None) -> Options:
+    """Options, checked before any work starts.
+
+    Raises:
+        InputError: ``--quick`` into the committed results, a negative worker count, or fewer than
+            two Monte-Carlo trials.
+    """
+    if out is None:
+        if quick:
+            raise InputError(
+                f"--quick results must not overwrite the committed ones in {RESULTS}; "
+                f"give --out DIR"
+            )
+        out = RESULTS
+    if workers < 0:
+        raise InputError(f"--workers must be >= 0 (0 = all cores), got {workers}")
+    trials = (QUICK_TRIALS if quick else TRIALS) if trials is None else trials
+    if trials < 2:
+        raise InputError(f"--trials must be at least 2, got {trials}")
+    return Options(bool(quick), Path(out), int(workers), int(seed), int(trials))
+
+
+def build_planner(name: str, quick: bool):
+    """A planner of the registry with the paper's settings, or with small ``--quick`` budgets (and
+    short gradient descents) that keep every code path but run in well under a second."""
+    import dataclasses
+
+    from testbed.planning.planners import get_planner
+
+    planner = get_planner(name)()
+    if not quick:
+        return planner
+    planner = planner.with_budget(QUICK_BUDGET[name])
+    if hasattr(planner, "descent"):
+        planner = dataclasses.replace(
+            planner, descent=dataclasses.replace(planner.descent, iterations=QUICK_ITERATIONS))
+    if hasattr(planner, "pool"):
+        planner = dataclasses.replace(planner, pool=200, sweeps=2)
+    return planner
+
+
+def draw_truth(scenario, seed: int):
+    """The simulated robot of a scenario for an experiment: drawn from the seed's first stream."""
+    from testbed.executors import spawn_streams
+    from testbed.simulated_robot import SimulatedRobot
+    from testbed.truth import TrueRobot
+
+    stream = spawn_streams(seed, 2)[0]
+    return SimulatedRobot(TrueRobot.draw(np.random.default_rng(stream), scenario.truth))
+
+
+def monte_carlo(experiments, scenario, simulated_robot, options: Options) -> dict:
+    """The Monte-Carlo check of a plan: empirical ρ0 at the test pose over ``options.trials``.
+
+    Returns the columns ``MC_COLUMNS`` (in [mm], the ratio empirical / predicted) plus
+    ``mc_bias_mm`` (length of the mean error: what noise cannot explain), ``mc_uncalibrated_mm``
+    (the nominal model's error there, for scale) and ``mc_note``; a plan
+    the estimator cannot identify or converge on gets NaN and the reason in ``mc_note``.
+    """
+    from testbed.executors import spawn_streams
+    from testbed.montecarlo import validate_plan
+    from testbed.tracker import LaserTracker
+
+    stream = spawn_streams(options.seed, 2)[1]
+    try:
+        result = validate_plan(experiments, scenario, simulated_robot,
+                               LaserTracker(scenario.sigma_mm), options.trials, stream)
+    except (IdentifiabilityError, ConvergenceError) as exc:
+        row = dict.fromkeys(MC_COLUMNS, math.nan)
+        return row | {"mc_bias_mm": math.nan, "mc_uncalibrated_mm": math.nan,
+                      "mc_note": type(exc).__name__}
+    bias = result.frame[["err_x_mm", "err_y_mm", "err_z_mm"]].mean().to_numpy()
+    return {"mc_rho0_mm": result.empirical_rho0_mm, "mc_ci_low_mm": result.ci_low_mm,
+            "mc_ci_high_mm": result.ci_high_mm, "mc_ratio": result.ratio,
+            "mc_bias_mm": float(np.linalg.norm(bias)),
+            "mc_uncalibrated_mm": result.uncalibrated_error_mm, "mc_note": ""}
+
+
+def same_plan(a, b) -> bool:
+    """Whether two plans chose exactly the same experiments (bit for bit)."""
+    return bool(np.array_equal(a.experiments.q_rad, b.experiments.q_rad)
+                and np.array_equal(a.experiments.wrench.as_array, b.experiments.wrench.as_array)
+                and a.rho0_mm == b.rho0_mm)
+
+
+def write_table(out: Path, name: str, frame: pd.DataFrame, title: str) -> list[str]:
+    """Write ``<name>.csv`` (full precision) and ``<name>.md`` (a readable table) into ``out``."""
+    write_csv(out / f"{name}.csv", frame)
+    write_text(out / f"{name}.md", f"# {title}\n\n{markdown_table(frame)}\n")
+    return [f"{name}.csv", f"{name}.md"]
+
+
+def markdown_table(frame: pd.DataFrame) -> str:
+    """A GitHub Markdown table of a frame: floats to 4 significant digits, NaN as a dash."""
+    header = "| " + " | ".join(str(c) for c in frame.columns) + " |"
+    rule = "|" + "|".join("---" for _ in frame.columns) + "|"
+    rows = ["| " + " | ".join(format_cell(v) for v in row) + " |"
+            for row in frame.itertuples(index=False)]
+    return "\n".join([header, rule, *rows])
+
+
+def format_cell(value) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (float, np.floating)):
+        if math.isnan(value):
+            return "–"
+        if value == 0 or 1e-3 <= abs(value) < 1e5:
+            return f"{value:.4g}"
+        return f"{value:.3e}"
+    return str(value)
+
+
+def write_png(path: Path, fig) -> None:
+    """Save a matplotlib figure as PNG atomically (Agg backend, fixed metadata: same bytes for
+    the same data) and close it."""
+    import matplotlib.pyplot as plt
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110, metadata={"Software": None})
+    plt.close(fig)
