@@ -21,7 +21,7 @@ from testbed.experiment_set import ExperimentSet
 HISTORY_COLUMNS = ("evaluations", "time_s", "best")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compare fields, not objects
 class Plan:
     """A planner's result.
 

@@ -26,12 +26,13 @@ FEASIBILITY_DRAWS = 400_000
 JOINT_MARGIN_RAD = 1e-9  # planners stay this far inside the limits: a plan survives its CSV round trip
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compare fields, not objects
 class PlanningProblem:
     """m experiments to choose for a scenario.
 
     Attributes:
-        scenario: The calibration scenario (parameters, loads, test pose, noise, constraints).
+        scenario: The calibration scenario (parameters, loads, test pose, noise, constraints), or
+            its name.
         m: Number of experiments (distinct measurements) of a plan.
         criterion: ``"rho0"`` (seed eq. 14) or a name of the criteria registry.
         test_q_rad: Test poses, shape (t, 6), in [rad]; None takes the scenario's q0.

@@ -2,7 +2,8 @@
 
 The GA's runs each end with a best plan; the best half of those (``starts_fraction``) are the
 starting points of the batched gradient descent, with a smaller first step since they already sit
-near an optimum. The GA explores, the gradient polishes.
+near an optimum, and more steps since there are few starts (1,000 against 300: at m = 12 the
+longer descent is worth about 2 % of ρ0). The GA explores, the gradient polishes.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from testbed.planning.planners.genetic import Evolution, GeneticAlgorithm, run_g
 from testbed.planning.planners.multistart_gradient import Descent, gradient_task, require_rho0
 from testbed.planning.planners.planner import Planner, TaskRunner, finish, require_positive
 
-HYBRID_DESCENT = Descent(iterations=300, step_rad=0.02, final_fraction=0.01)
+HYBRID_DESCENT = Descent(iterations=1000, step_rad=0.01, final_fraction=0.01)
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,9 @@ together by projected Adam on f = log ρ0² + w·penalty with the analytic gradi
 
 - joint angles (C1) and load magnitudes (C2) are clipped to their boxes after every step;
 - the nonlinear constraints (C3 tilt, C4 height/radius/box) enter as a quadratic penalty whose
-  weight w grows geometrically over the iterations;
+  weight w grows geometrically over the iterations, from almost nothing: the optima lie on the
+  constraint boundaries, and a weak early penalty lets the search cross them (a strong one from
+  the start cost 5 % of ρ0 at m = 12);
 - the step size decays on a cosine schedule over a fixed number of iterations;
 - each start keeps the best *feasible* plan it visited (its start is feasible, so there is one):
   every returned plan satisfies all constraints exactly, without a separate repair step.
@@ -48,7 +50,7 @@ class Descent:
     iterations: int = 300
     step_rad: float = 0.02
     final_fraction: float = 0.01
-    penalty_start: float = 1.0
+    penalty_start: float = 0.01
     penalty_end: float = 1000.0
 
 
