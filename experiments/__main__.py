@@ -1,14 +1,18 @@
 """``python -m experiments``: every experiment in turn, then ``REPORT.md``.
 
 Options as for each experiment (``--quick``, ``--out``, ``--workers``, ``--seed``, ``--trials``),
-plus ``--only NAME ...``. Each experiment's wall time and the total go to ``runtime.json`` in the
-results folder (the report quotes them); the report is then rebuilt from the CSVs.
+plus ``--only NAME ...``. Each experiment's wall time, the machine's load average when it started
+(other work on the machine slows it down) and the total go to ``runtime.json`` in the results
+folder (the report quotes them); the report is then rebuilt from the CSVs. With ``--only``, the
+other experiments' records of an earlier run at the same settings are kept, and the total is the
+sum of the experiments' times.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import os
 import platform
 import time
@@ -36,25 +40,45 @@ def main(argv: list[str] | None = None) -> int:
     from testbed.bench.single_core import pin_one_core
 
     pin_one_core()
-    times = {}
+    settings = {"quick": options.quick, "seed": options.seed, "trials": options.trials,
+                "workers": options.workers}
+    times, load = _earlier(options.out / "runtime.json", settings, args.only)
     start = time.perf_counter()
     for name in args.only:
         print(f"{name}: {'quick' if options.quick else 'full'} budgets -> {options.out}", flush=True)
+        load[name] = round(os.getloadavg()[0], 2)
         begin = time.perf_counter()
         importlib.import_module(f"experiments.{name}").run(options)
         times[name] = round(time.perf_counter() - begin, 1)
         print(f"{name}: {times[name]:.1f} s", flush=True)
     total = round(time.perf_counter() - start, 1)
+    if len(args.only) < len(EXPERIMENTS):
+        total = round(sum(times.values()), 1)
+    order = [n for n in EXPERIMENTS if n in times]
     write_json(options.out / "runtime.json", {
-        "experiments_s": times, "total_s": total, "quick": options.quick, "seed": options.seed,
-        "trials": options.trials, "workers": options.workers, "cpu_count": os.cpu_count(),
-        "python": platform.python_version(), "machine": platform.machine(),
+        "experiments_s": {n: times[n] for n in order}, "total_s": total,
+        "load_average_at_start": {n: load.get(n) for n in order}, **settings,
+        "cpu_count": os.cpu_count(), "python": platform.python_version(),
+        "machine": platform.machine(),
     })
     from experiments import report
 
     report.write_report(options.out)
     print(f"all experiments: {total:.1f} s; report {options.out / 'REPORT.md'}")
     return 0
+
+
+def _earlier(path, settings: dict, rerun: list[str]) -> tuple[dict, dict]:
+    """Times and load averages of the experiments not rerun, from an earlier runtime.json at the
+    same settings (none otherwise)."""
+    if not path.is_file() or len(rerun) == len(EXPERIMENTS):
+        return {}, {}
+    earlier = json.loads(path.read_text(encoding="utf-8"))
+    if any(earlier.get(k) != v for k, v in settings.items()):
+        return {}, {}
+    keep = [n for n in earlier.get("experiments_s", {}) if n not in rerun]
+    loads = earlier.get("load_average_at_start", {})
+    return ({n: earlier["experiments_s"][n] for n in keep}, {n: loads.get(n) for n in keep})
 
 
 if __name__ == "__main__":

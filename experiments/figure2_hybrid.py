@@ -102,10 +102,12 @@ def draw(starts: pd.DataFrame, history: pd.DataFrame):
     ax.set_xlabel("start (GA runs, best first)")
     ax.set_ylabel("ρ0 at the test pose [mm]")
     ax.legend(fontsize=8)
-    for phase, color in (("ga", "#DD8452"), ("gradient", "#4C72B0")):
-        part = history[history.phase == phase]
-        bx.step(part["time_s"], part["best"], where="post", color=color, lw=2,
-                label=f"{phase} phase")
+    ga = history[history.phase == "ga"]
+    # the gradient phase continues from where the GA phase ended
+    gradient = pd.concat([ga.tail(1), history[history.phase == "gradient"]])
+    for part, color, label in ((ga, "#DD8452", "GA phase"), (gradient, "#4C72B0", "gradient phase")):
+        bx.step(part["time_s"], part["best"], where="post", color=color, lw=2, marker="o", ms=3,
+                label=label)
     bx.set_xlabel("computing time [s]")
     bx.set_ylabel("best ρ0 so far [mm]")
     bx.legend(fontsize=8)

@@ -280,13 +280,18 @@ trials, with its 95 % interval) of the plan in the row.
 def _runtime(runtime: dict) -> str:
     if not runtime:
         return "## Run time\n\nNo `runtime.json`: run `python -m experiments` to record it.\n"
+    loads = runtime.get("load_average_at_start", {})
     times = pd.DataFrame({"experiment": list(runtime["experiments_s"]),
-                          "wall_time_s": list(runtime["experiments_s"].values())})
+                          "wall_time_s": list(runtime["experiments_s"].values()),
+                          "load_average_at_start": [loads.get(n, math.nan)
+                                                    for n in runtime["experiments_s"]]})
     seed_total = sum(seconds(x) for row in SEED_TIME.values() for x in row)
     return (f"## Run time\n\nAll experiments: **{runtime['total_s'] / 60:.1f} min** on "
             f"{runtime['cpu_count']} cores ({'quick' if runtime['quick'] else 'the paper'}'s "
             f"budgets, seed {runtime['seed']}, {runtime['trials']} Monte-Carlo trials per plan); "
-            f"the paper's Table 2 alone adds up to {seed_total / 3600:.0f} h.\n\n"
+            f"the paper's Table 2 alone adds up to {seed_total / 3600:.0f} h. A load average "
+            f"above {runtime['cpu_count']} at the start of an experiment means other work shared "
+            f"the cores and slowed it down.\n\n"
             f"{markdown_table(times)}\n")
 
 

@@ -1,0 +1,188 @@
+"""The experiments at --quick budgets, the report built from their tables, and its verdicts."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments import report
+from experiments.__main__ import EXPERIMENTS
+from experiments.__main__ import main as run_all
+from experiments.common import RESULTS, markdown_table
+from experiments.seed_tables import SEED_RHO0, seconds
+
+TABLES = {
+    "table1_efficiency": ("table1_rho0", "table2_wall_time", "table3_all_cores"),
+    "table4_repetition": ("table4_repetition",),
+    "figure1_ga": ("figure1_ga",),
+    "figure2_hybrid": ("figure2_hybrid",),
+    "criteria_comparison": ("criteria_comparison",),
+    "unmodelled_errors": ("unmodelled_errors",),
+}
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """Every experiment once at --quick budgets, with 2 workers, into a temporary folder."""
+    out = tmp_path_factory.mktemp("paper")
+    assert run_all(["--quick", "--out", str(out), "--workers", "2"]) == 0
+    return out
+
+
+def table(out, name):
+    return pd.read_csv(out / f"{name}.csv")
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_each_experiment_writes_a_csv_and_a_markdown_table(quick, experiment):
+    for name in TABLES[experiment]:
+        frame = table(quick, name)
+        assert len(frame) > 0
+        assert (quick / f"{name}.md").read_text(encoding="utf-8").count("\n|") >= len(frame)
+
+
+def test_runner_records_every_experiment_time_and_writes_figures_and_report(quick):
+    import json
+
+    runtime = json.loads((quick / "runtime.json").read_text(encoding="utf-8"))
+    assert set(runtime["experiments_s"]) == set(EXPERIMENTS)
+    assert runtime["total_s"] >= sum(runtime["experiments_s"].values()) - 1.0
+    for png in ("figure1_ga.png", "figure2_hybrid.png"):
+        assert (quick / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (quick / "REPORT.md").read_text(encoding="utf-8") == report.build_report(quick)
+
+
+def test_rerunning_one_experiment_keeps_the_other_records(quick, tmp_path):
+    import json
+
+    out = tmp_path / "again"
+    shutil.copytree(quick, out)
+    before = json.loads((out / "runtime.json").read_text(encoding="utf-8"))
+    assert run_all(["--quick", "--out", str(out), "--workers", "2", "--only", "figure1_ga"]) == 0
+    after = json.loads((out / "runtime.json").read_text(encoding="utf-8"))
+    assert list(after["experiments_s"]) == list(EXPERIMENTS)
+    unchanged = [n for n in EXPERIMENTS if n != "figure1_ga"]
+    assert all(after["experiments_s"][n] == before["experiments_s"][n] for n in unchanged)
+    assert after["total_s"] == pytest.approx(sum(after["experiments_s"].values()), abs=0.05)
+
+
+def test_serial_and_parallel_searches_give_identical_plans(quick):
+    t3 = table(quick, "table3_all_cores")
+    assert t3["identical_plans"].all()
+    assert (t3["workers"] == 2).all()
+
+
+def test_table1_spread_is_ordered_and_monte_carlo_agrees_with_rho0(quick):
+    t1 = table(quick, "table1_rho0")
+    assert (t1.rho0_min_mm <= t1.rho0_mean_mm).all() and (t1.rho0_mean_mm <= t1.rho0_max_mm).all()
+    # 50 trials: the RMS of a chi-square with >= 50 degrees of freedom is within ~35 % of its mean
+    assert t1.mc_ratio.between(0.65, 1.35).all()
+    assert (t1.groupby("m").gap_to_best.min() == 0).all()
+
+
+def test_repeated_plans_scale_as_one_over_root_k(quick):
+    t4 = table(quick, "table4_repetition").set_index("factorization")
+    np.testing.assert_allclose(t4.rho0_m0_mm, t4.rho0_mm * np.sqrt(t4.k), rtol=1e-12)
+    # 3x4 and 3x2 repeat the same 3-pose plan (same seed), so rho0 differs by sqrt(2) exactly
+    np.testing.assert_allclose(t4.loc["3x2", "rho0_mm"], t4.loc["3x4", "rho0_mm"] * np.sqrt(2),
+                               rtol=1e-9)
+    assert (t4.loc[t4.k == 1, "gap_to_mx1"] == 0).all()
+
+
+def test_figure1_best_so_far_is_the_running_minimum_of_the_runs(quick):
+    runs = table(quick, "figure1_ga")
+    np.testing.assert_array_equal(runs.best_so_far_mm, runs.rho0_mm.cummin())
+    assert runs.finish_time_s.is_monotonic_increasing
+
+
+def test_figure2_reproduces_the_hybrid_planner_and_only_improves_its_starts(quick):
+    starts = table(quick, "figure2_hybrid")
+    assert (starts.final_rho0_mm <= starts.ga_rho0_mm * (1 + 1e-12)).all()
+    assert "| yes |" in (quick / "figure2_hybrid.md").read_text(encoding="utf-8")
+
+
+def test_unmodelled_errors_leave_rho0_unchanged_and_add_bias(quick):
+    frame = table(quick, "unmodelled_errors")
+    assert (frame.groupby(["scenario", "criterion"]).rho0_mm.nunique() == 1).all()
+    modelled = frame[frame.truth == "as modelled"]
+    both = frame[frame.truth == "both"]
+    assert (both.mc_bias_mm.to_numpy() > 3 * modelled.mc_bias_mm.to_numpy()).all()
+
+
+def test_rerunning_an_experiment_reproduces_its_table_timings_aside(quick, tmp_path):
+    from experiments.table4_repetition import main
+
+    assert main(["--quick", "--out", str(tmp_path), "--workers", "1"]) == 0
+    timing = ["wall_time_s", "workers"]
+    pd.testing.assert_frame_equal(table(tmp_path, "table4_repetition").drop(columns=timing),
+                                  table(quick, "table4_repetition").drop(columns=timing))
+
+
+def test_committed_report_is_the_one_built_from_the_committed_tables():
+    committed = (RESULTS / "REPORT.md").read_text(encoding="utf-8")
+    assert committed == report.build_report(RESULTS), (
+        "results/paper/REPORT.md drifted from its CSVs: run python -m experiments.report")
+
+
+def _altered(quick, tmp_path, name, change):
+    out = tmp_path / "altered"
+    shutil.copytree(quick, out)
+    frame = table(out, name)
+    change(frame)
+    frame.to_csv(out / f"{name}.csv", index=False)
+    return {c.claim: c.verdict for c in report.claims(report.load(out))}
+
+
+def _verdict(verdicts, start):
+    return next(v for k, v in verdicts.items() if k.startswith(start))
+
+
+def test_3x4_verdict_follows_the_table(quick, tmp_path):
+    def set_gap(gap):
+        def change(t4):
+            full = t4.loc[t4.factorization == "12x1", "rho0_mm"].iloc[0]
+            t4.loc[t4.factorization == "3x4", "rho0_mm"] = full * (1 + gap)
+        return change
+
+    assert _verdict(_altered(quick, tmp_path / "a", "table4_repetition", set_gap(0.06)),
+                    "3×4") == report.HOLDS
+    assert _verdict(_altered(quick, tmp_path / "b", "table4_repetition", set_gap(0.20)),
+                    "3×4") == report.PARTLY
+    assert _verdict(_altered(quick, tmp_path / "c", "table4_repetition", set_gap(-0.01)),
+                    "3×4") == report.FAILS
+
+
+def test_central_claim_verdict_follows_the_monte_carlo_errors(quick, tmp_path):
+    def rival_wins(frame):
+        rho0 = frame.criterion == "rho0"
+        for scenario in frame.scenario.unique():
+            here = frame.scenario == scenario
+            best = frame.loc[here & rho0, "mc_rho0_mm"].min()
+            frame.loc[here & ~rho0, "mc_rho0_mm"] = 0.5 * best
+
+    verdicts = report.claims(report.load(quick))
+    central = next(c for c in verdicts if c.claim.startswith("The test-pose criterion"))
+    altered = _altered(quick, tmp_path, "criteria_comparison", rival_wins)
+    assert central.verdict in (report.HOLDS, report.PARTLY)
+    assert _verdict(altered, "The test-pose criterion") == report.FAILS
+
+
+def test_quick_run_refuses_to_overwrite_the_committed_results(capsys):
+    assert run_all(["--quick"]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_seed_numbers_are_shared_with_the_planner_bench():
+    from testbed.bench import planners
+
+    assert planners.SEED_RHO0 is SEED_RHO0
+    assert seconds("1.6h") == pytest.approx(5760.0) and seconds("41s") == 41.0
+    assert seconds("1.7min") == pytest.approx(102.0)
+
+
+def test_markdown_table_shows_nan_as_a_dash_and_flags_as_yes_no():
+    text = markdown_table(pd.DataFrame({"a": [np.nan, 0.012345], "b": [True, False]}))
+    assert text.splitlines()[2:] == ["| – | yes |", "| 0.01235 | no |"]
