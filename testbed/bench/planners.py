@@ -78,6 +78,9 @@ def main(argv: list[str] | None = None) -> int:
                 inner = inner.with_budget(QUICK["hybrid"])
             table = factorization_table(PlanningProblem("geometric", 12), inner, args.seed, executor)
             print(table.to_string(index=False, float_format=lambda v: f"{v:.5f}"))
+            for row in table.itertuples():  # a repeated plan is a 12-experiment plan too
+                if row.rho0_mm < best_known.get(12, (np.inf, ""))[0]:
+                    best_known[12] = (row.rho0_mm, f"hybrid {row.m0}x{row.k}")
     print()
     for m, (rho0, wall) in hybrid_result.items():
         best, who = best_known[m]
