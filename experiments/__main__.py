@@ -59,13 +59,25 @@ def main(argv: list[str] | None = None) -> int:
         "experiments_s": {n: times[n] for n in order}, "total_s": total,
         "load_average_at_start": {n: load.get(n) for n in order}, **settings,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),
-        "machine": platform.machine(),
+        "machine": platform.machine(), "code_commit": _commit(),
     })
     from experiments import report
 
     report.write_report(options.out)
     print(f"all experiments: {total:.1f} s; report {options.out / 'REPORT.md'}")
     return 0
+
+
+def _commit() -> str | None:
+    """The git commit of the code that ran (None outside a git checkout)."""
+    import subprocess
+
+    try:
+        done = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              cwd=os.path.dirname(__file__), timeout=10, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip() or None
 
 
 def _earlier(path, settings: dict, rerun: list[str]) -> tuple[dict, dict]:

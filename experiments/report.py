@@ -133,15 +133,18 @@ def claim_random_fast(t: dict) -> Claim:
 
 
 def claim_ga_faster(t: dict) -> Claim:
-    t2 = t["table2_wall_time"].pivot(index="m", columns="planner", values="wall_time_serial_s")
+    t2 = t["table2_wall_time"]
+    column = "cpu_time_serial_s" if "cpu_time_serial_s" in t2 else "wall_time_serial_s"
+    t2 = t2.pivot(index="m", columns="planner", values=column)
     ratio = t2["gradient"] / t2["genetic"]
     seed = [seconds(g) / seconds(a) for g, a in zip(SEED_TIME["gradient"], SEED_TIME["genetic"],
                                                      strict=True)]
     verdict = HOLDS if (ratio >= 2.0).all() else PARTLY if (ratio > 1.0).all() else FAILS
     measured = ", ".join(f"m = {m}: {r:.1f}×" for m, r in ratio.items())
-    return Claim(f"The GA is about 4 times faster than the gradient search (paper: "
+    return Claim(f"The GA is several times faster than the gradient search (paper: "
                  f"{min(seed):.1f}-{max(seed):.1f}×; Table 2)",
-                 f"gradient time / GA time, one core: {measured}", verdict)
+                 f"gradient time / GA time, one core ({column.split('_')[0]} time): {measured}",
+                 verdict)
 
 
 def claim_parallel(t: dict) -> Claim:
@@ -196,18 +199,30 @@ def claim_central(t: dict) -> Claim:
     frame = t["criteria_comparison"]
     parts, wins = [], []
     for scenario, group in frame.groupby("scenario", sort=False):
-        ours = group[group.criterion == "rho0"]["mc_rho0_mm"].min()
+        mine = group[group.criterion == "rho0"].dropna(subset=["mc_rho0_mm"])
         others = group[group.criterion != "rho0"].dropna(subset=["mc_rho0_mm"])
-        rival = others.loc[others["mc_rho0_mm"].idxmin()] if len(others) else None
-        margin = rival["mc_rho0_mm"] / ours - 1.0 if rival is not None else math.inf
+        if not len(mine):
+            wins.append(False)
+            parts.append(f"{scenario}: no ρ0 plan could be checked")
+            continue
+        ours = mine.loc[mine["mc_rho0_mm"].idxmin()]
+        if not len(others):
+            wins.append(True)
+            parts.append(f"{scenario}: no other criterion gave a plan that could be checked")
+            continue
+        rival = others.loc[others["mc_rho0_mm"].idxmin()]
+        margin = rival["mc_rho0_mm"] / ours["mc_rho0_mm"] - 1.0
         wins.append(margin > 0)
-        parts.append(f"{scenario}: ρ0 plan {ours:.5f} mm, best other "
-                     f"({rival['criterion'] if rival is not None else '-'}) "
-                     f"{rival['mc_rho0_mm'] if rival is not None else math.nan:.5f} mm, "
-                     f"{pct(margin)} worse")
+        apart = rival["mc_ci_low_mm"] > ours["mc_ci_high_mm"] or rival["mc_ci_high_mm"] < ours[
+            "mc_ci_low_mm"]
+        parts.append(f"{scenario}: ρ0 plan ({ours['planner']}) {ours['mc_rho0_mm']:.5f} mm, best "
+                     f"other ({rival['criterion']}) {rival['mc_rho0_mm']:.5f} mm, {pct(margin)}"
+                     f"{' (95 % intervals disjoint)' if apart else ' (95 % intervals overlap)'}")
     verdict = HOLDS if all(wins) else PARTLY if any(wins) else FAILS
     return Claim("The test-pose criterion ρ0 gives the best accuracy at the test pose "
-                 "(the paper's premise)", "; ".join(parts), verdict)
+                 "(the paper's premise)",
+                 "Monte-Carlo error at the test pose, best ρ0 plan vs best plan of any other "
+                 "criterion: " + "; ".join(parts), verdict)
 
 
 def claim_unmodelled(t: dict) -> Claim:
@@ -291,7 +306,9 @@ def _runtime(runtime: dict) -> str:
             f"budgets, seed {runtime['seed']}, {runtime['trials']} Monte-Carlo trials per plan); "
             f"the paper's Table 2 alone adds up to {seed_total / 3600:.0f} h. A load average "
             f"above {runtime['cpu_count']} at the start of an experiment means other work shared "
-            f"the cores and slowed it down.\n\n"
+            f"the cores and slowed it down."
+            + (f" Code: commit `{runtime['code_commit'][:12]}`." if runtime.get("code_commit")
+               else "") + "\n\n"
             f"{markdown_table(times)}\n")
 
 
@@ -307,12 +324,14 @@ def _table1(t: dict) -> str:
 
 def _table23(t: dict) -> str:
     t2, t3 = t["table2_wall_time"], t["table3_all_cores"]
-    both = t2[["m", "planner", "evaluations", "wall_time_serial_s", "seed_one_core"]].merge(
+    serial = [c for c in ("wall_time_serial_s", "cpu_time_serial_s") if c in t2]
+    both = t2[["m", "planner", "evaluations", *serial, "seed_one_core"]].merge(
         t3[["m", "planner", "workers", "wall_time_all_cores_s", "speedup", "identical_plans",
             "seed_12_cores", "seed_speedup"]], on=["m", "planner"])
     return ("## Tables 2 and 3: wall time, one core and all cores\n\nThe same search twice at "
             "the same seed, serially and on every core; `identical_plans` checks that the plans "
-            "agree bit for bit.\n\n"
+            "agree bit for bit. `cpu_time_serial_s` is the serial search's CPU time, which other "
+            "work on the machine does not inflate.\n\n"
             f"{markdown_table(both)}\n\nThe hybrid for m = 12 took "
             f"{_hybrid_m12(t3):.1f} s on {int(t3.workers.iloc[0])} workers; the paper: "
             f"{SEED_HYBRID_M12}.\n")
@@ -378,7 +397,11 @@ def _ratios(t: dict) -> dict:
     seed = {3: 0.0637, 4: 0.0521, 6: 0.0426, 12: 0.0301}
     ours = best.drop(columns="random").min(axis=1)
     ratio = np.array([ours[m] / seed[m] for m in ours.index if m in seed])
-    return {"rho0_ratio_lo": ratio.min(), "rho0_ratio_hi": ratio.max()}
+    from testbed.planning.planners import Hybrid, MultistartGradient
+
+    return {"rho0_ratio_lo": ratio.min(), "rho0_ratio_hi": ratio.max(),
+            "gradient_steps": MultistartGradient().descent.iterations,
+            "hybrid_steps": f"{Hybrid().descent.iterations:,}"}
 
 
 DIFFERENCES = """## Where and why the numbers differ from the paper's
@@ -390,7 +413,8 @@ DIFFERENCES = """## Where and why the numbers differ from the paper's
   on all three, so the absolute values are not comparable; the ratios between planners and between
   factorizations are what the claims are about, and they are tested above.
 - **Our optimisers are not Matlab's.** The gradient search is a batched projected Adam with an
-  analytic gradient (300 steps per start, constraints by penalty) instead of `fmincon` with
+  analytic gradient ({gradient_steps} steps per start, {hybrid_steps} for the hybrid's few starts;
+  constraints by a penalty) instead of `fmincon` with
   numerical derivatives; the GA follows Matlab's `ga` defaults but is our code. Their
   min / mean / max over starts and runs therefore differ in shape from the paper's, above all the
   gradient's spread, which depends on how far each start is descended.

@@ -5,7 +5,8 @@ hybrid beyond the paper's Table 1) plans the ``geometric`` scenario for m = 3, 4
 the same seed, once serially (Table 2's time) and once on every core (Table 3's); the two plans
 must be identical (the executor decides where tasks run, never what they compute), which the
 table records. Table 1's min / mean / max are over the plans, starts or runs each planner tried;
-the best plan is then checked by Monte-Carlo at the test pose.
+the best plan is then checked by Monte-Carlo at the test pose. The serial search also records its
+CPU time, which other work on a shared machine does not inflate (its wall time it does).
 
 Writes ``table1_rho0``, ``table2_wall_time`` and ``table3_all_cores`` (CSV + Markdown).
 """
@@ -13,6 +14,7 @@ Writes ``table1_rho0``, ``table2_wall_time`` and ``table3_all_cores`` (CSV + Mar
 from __future__ import annotations
 
 import math
+import time
 
 import pandas as pd
 
@@ -43,7 +45,9 @@ def run(options) -> list[str]:
             problem_m = problem.with_m(m)
             for name in PLANNERS:
                 planner = build_planner(name, options.quick)
+                cpu = time.process_time()
                 plan = planner.plan(problem_m, options.seed, serial)
+                cpu = time.process_time() - cpu  # in-process: immune to other work on the cores
                 plan_all = planner.plan(problem_m, options.seed, parallel)
                 out = plan.outcomes
                 rows.append({
@@ -51,6 +55,7 @@ def run(options) -> list[str]:
                     "n": out["n"], "rho0_min_mm": out["min"], "rho0_mean_mm": out["mean"],
                     "rho0_max_mm": out["max"], "rho0_mm": plan.rho0_mm,
                     "evaluations": plan.evaluations, "wall_time_serial_s": plan.wall_time_s,
+                    "cpu_time_serial_s": cpu,
                     "wall_time_all_cores_s": plan_all.wall_time_s, "workers": parallel.workers,
                     "identical_plans": same_plan(plan, plan_all),
                     **monte_carlo(plan.experiments, problem.scenario, truth, options),
@@ -78,7 +83,7 @@ def table1(frame: pd.DataFrame) -> pd.DataFrame:
 
 
 def table2(frame: pd.DataFrame) -> pd.DataFrame:
-    out = frame[["m", "planner", "evaluations", "wall_time_serial_s"]].copy()
+    out = frame[["m", "planner", "evaluations", "wall_time_serial_s", "cpu_time_serial_s"]].copy()
     out["seed_one_core"] = [_seed(SEED_TIME, p, m) for p, m in zip(frame.planner, frame.m, strict=True)]
     out["seed_one_core_s"] = [_seconds(t) for t in out["seed_one_core"]]
     out["faster_than_seed"] = out["seed_one_core_s"] / out["wall_time_serial_s"]
