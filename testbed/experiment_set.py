@@ -16,6 +16,7 @@ import pandas as pd
 
 from testbed.errors import InputError, JointLimitError
 from testbed.robot_model import RobotModel, load_robot
+from testbed.table_io import read_csv
 from testbed.wrench import RATED_FORCE_N, Wrench
 
 JOINT_COLUMNS = tuple(f"q{j}_deg" for j in range(1, 7))
@@ -125,7 +126,7 @@ class ExperimentSet:
         if not path.is_file():
             raise InputError(f"plan file {path} does not exist")
         try:
-            frame = pd.read_csv(path)
+            frame = read_csv(path)
         except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
             raise InputError(f"{path} is not a readable CSV table: {exc}") from exc
         return cls.from_frame(frame, robot, max_force_n, source=str(path))

@@ -33,6 +33,7 @@ from testbed.identifiability import MAX_CONDITION, check_identifiability
 from testbed.parameters import Deviation, ParameterSet, parameter_set
 from testbed.robot_model import RobotModel, load_robot
 from testbed.scenarios import Scenario, get_scenario
+from testbed.table_io import read_csv
 from testbed.wrench import RATED_FORCE_N
 
 METHODS = ("iterated", "linear")
@@ -268,7 +269,7 @@ def read_measurements(measurements, robot: RobotModel | None = None):
         if not path.is_file():
             raise InputError(f"measurement file {path} does not exist")
         try:
-            measurements = pd.read_csv(path)
+            measurements = read_csv(path)
         except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
             raise InputError(f"{path} is not a readable CSV table: {exc}") from exc
         source = str(path)

@@ -62,3 +62,14 @@ def test_model_without_the_expected_joints_is_refused(tmp_path):
     )
     with pytest.raises(ModelFileError, match="expected six hinge joints"):
         load_robot(path)
+
+
+def test_plan_csv_round_trips_joint_angles_exactly(tmp_path, robot, rng):
+    from testbed.experiment_set import ExperimentSet
+
+    q = robot.random_configurations(rng, 50)
+    q[0] = robot.upper_rad  # a pose exactly at the limits must read back inside them
+    path = tmp_path / "plan.csv"
+    ExperimentSet.unloaded(q).to_frame().to_csv(path, index=False)
+    back = ExperimentSet.read_csv(path, robot).q_rad  # no JointLimitError at the limit
+    assert np.abs(back - q).max() <= 4 * np.finfo(float).eps * np.abs(q).max()

@@ -27,6 +27,7 @@ from testbed.campaign.config import CampaignConfig, to_toml
 from testbed.campaign.planner_settings import build_planner, planner_settings
 from testbed.errors import InputError
 from testbed.seeds import streams
+from testbed.table_io import read_csv
 
 MARKER = "campaign.json"
 SNAPSHOT_SIZE = (480, 360)  # px; twelve of them make a readable contact sheet
@@ -190,7 +191,7 @@ class Campaign:
                         on_chunk(len(chunks) - len(todo) + group.index(i) + start + 1)
         if bar is not None:
             bar.close()
-        frames = [pd.read_csv(self._chunk_path(i)) for i in range(len(chunks))]
+        frames = [read_csv(self._chunk_path(i)) for i in range(len(chunks))]
         result = validation.summarise(frames)
         write_csv(self.folder.trials, result.frame)
 
@@ -216,7 +217,7 @@ class Campaign:
         from testbed.montecarlo import rms_confidence_interval
 
         validation = self._validation
-        trials = pd.read_csv(self.folder.trials)
+        trials = read_csv(self.folder.trials)
         empirical, low, high = rms_confidence_interval(trials["err_mm"].to_numpy())
         estimate = np.asarray(record["stages"]["identify"]["estimate"])
         after = validation.model.predict_mm(estimate, validation.test.q_rad, validation.test.wrench)
@@ -256,7 +257,7 @@ class Campaign:
         from testbed.campaign.report import ReportInputs, write_report
         from testbed.truth import TrueRobot
 
-        identified = pd.read_csv(self.folder.identified)
+        identified = read_csv(self.folder.identified)
         truth = TrueRobot.read_json(self.folder.truth)
         true_values = truth.deviation.as_dict() | {
             f"k{j + 1}": k for j, k in enumerate(truth.compliances_rad_per_nm)}
@@ -267,7 +268,7 @@ class Campaign:
         if plan_meta["criterion"] != "rho0":
             history = None
         sheet = self.folder.snapshots / "contact_sheet.png"
-        inputs = ReportInputs(summary, pd.read_csv(self.folder.plan), pd.read_csv(self.folder.trials),
+        inputs = ReportInputs(summary, read_csv(self.folder.plan), read_csv(self.folder.trials),
                               identified, history, summary["criteria"], sheet if sheet.is_file() else None)
         write_report(inputs, self.folder.root)
 
