@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     pin_one_core()
     settings = {"quick": options.quick, "seed": options.seed, "trials": options.trials,
                 "workers": options.workers}
-    times, load = _earlier(options.out / "runtime.json", settings, args.only)
+    times, load = {}, {}
     start = time.perf_counter()
     for name in args.only:
         print(f"{name}: {'quick' if options.quick else 'full'} budgets -> {options.out}", flush=True)
@@ -52,6 +52,9 @@ def main(argv: list[str] | None = None) -> int:
         times[name] = round(time.perf_counter() - begin, 1)
         print(f"{name}: {times[name]:.1f} s", flush=True)
     total = round(time.perf_counter() - start, 1)
+    # read at the end, so that a run of other experiments that finished meanwhile is kept
+    earlier_times, earlier_load = _earlier(options.out / "runtime.json", settings, args.only)
+    times, load = earlier_times | times, earlier_load | load
     if len(args.only) < len(EXPERIMENTS):
         total = round(sum(times.values()), 1)
     order = [n for n in EXPERIMENTS if n in times]

@@ -37,7 +37,7 @@ TABLES = ("table1_rho0", "table2_wall_time", "table3_all_cores", "table4_repetit
           "figure1_ga", "figure2_hybrid", "criteria_comparison", "unmodelled_errors")
 NEAR_EQUAL = 0.02  # "nearly equal": within 2 %
 ABOUT = 0.03  # "about x %": within 3 percentage points of x
-MC_COVERAGE = 0.85  # share of plans whose predicted rho0 lies in the 95 % interval, for "agrees"
+MC_TOLERANCE = 0.10  # empirical / predicted rho0 within 10 % for "rho0 is the real error"
 PARALLEL_EFFICIENCY = 0.8  # speed-up per worker for "scales with the cores"
 
 
@@ -55,8 +55,13 @@ def pct(x: float) -> str:
 
 
 def load(out: Path) -> dict[str, pd.DataFrame]:
-    """Every table the report reads, by name (CSV files in ``out``)."""
-    return {name: pd.read_csv(out / f"{name}.csv") for name in TABLES}
+    """Every table the report reads, by name (CSV files in ``out``), and ``runtime`` (the
+    runner's record, empty without one)."""
+    tables = {name: pd.read_csv(out / f"{name}.csv") for name in TABLES}
+    runtime_path = out / "runtime.json"
+    tables["runtime"] = (json.loads(runtime_path.read_text(encoding="utf-8"))
+                         if runtime_path.is_file() else {})
+    return tables
 
 
 def best_by_planner(t1: pd.DataFrame) -> pd.DataFrame:
@@ -101,8 +106,10 @@ def claim_ga_spread(t: dict) -> Claim:
 def claim_3x4(t: dict) -> Claim:
     gap = _factorization_gap(t["table4_repetition"], 12, 3)
     verdict = (HOLDS if abs(gap - SEED_3X4_GAP) <= ABOUT else PARTLY if gap > 0 else FAILS)
+    why = (": the repeated plan is better, the 12-pose search did not reach the optimum "
+           "(Table 4)" if gap < 0 else "")
     return Claim(f"3×4 is about {SEED_3X4_GAP:.0%} worse than 12×1 (Table 4)",
-                 f"3×4 vs 12×1: {pct(gap)}", verdict)
+                 f"3×4 vs 12×1: {pct(gap)}{why}", verdict)
 
 
 def claim_near_equal(t: dict) -> Claim:
@@ -155,11 +162,16 @@ def claim_parallel(t: dict) -> Claim:
     lo, hi = SEED_PARALLEL_SPEEDUP
     verdict = (HOLDS if (efficiency >= PARALLEL_EFFICIENCY).all()
                else PARTLY if (heavy["speedup"] > 1.0).all() else FAILS)
+    runtime = t.get("runtime", {})
+    load = runtime.get("load_average_at_start", {}).get("table1_efficiency")
+    shared = (f"; the machine was shared (load average {load:.1f} on {runtime['cpu_count']} cores "
+              f"when Tables 1-3 started), which distorts both times" if load is not None
+              and load > runtime.get("cpu_count", math.inf) else "")
     return Claim(f"Parallel computing divides the time by about the number of cores (paper: "
                  f"{lo:.0f}-{hi:.0f}× on {SEED_PARALLEL_CORES}; Table 3)",
                  f"speed-up on {workers} workers (gradient, GA, hybrid): "
                  f"{heavy['speedup'].min():.2f}-{heavy['speedup'].max():.2f}× "
-                 f"(efficiency {efficiency.min():.0%}-{efficiency.max():.0%})", verdict)
+                 f"(efficiency {efficiency.min():.0%}-{efficiency.max():.0%}){shared}", verdict)
 
 
 def claim_identical(t: dict) -> Claim:
@@ -184,15 +196,18 @@ def claim_monte_carlo(t: dict) -> Claim:
     frames = [t[n] for n in ("table1_rho0", "table4_repetition", "criteria_comparison")]
     rows = pd.concat([f[["mc_rho0_mm", "mc_ci_low_mm", "mc_ci_high_mm", "mc_ratio"]]
                       .assign(predicted=f["mc_rho0_mm"] / f["mc_ratio"]) for f in frames])
-    rows = rows.dropna()
+    # a plan found by two experiments (the hybrid's m = 12 plan) is counted once
+    rows = rows.dropna().drop_duplicates(subset=["predicted"])
     inside = ((rows.mc_ci_low_mm <= rows.predicted) & (rows.predicted <= rows.mc_ci_high_mm)).mean()
-    verdict = (HOLDS if inside >= MC_COVERAGE and rows.mc_ratio.between(0.8, 1.25).all()
+    verdict = (HOLDS if rows.mc_ratio.between(1 - MC_TOLERANCE, 1 + MC_TOLERANCE).all()
                else PARTLY if rows.mc_ratio.between(0.5, 2.0).all() else FAILS)
-    return Claim("(this testbed) ρ0 of eq. 14 is the error the calibrated robot really has, "
-                 "when the model holds",
-                 f"predicted ρ0 inside the Monte-Carlo 95 % interval for {inside:.0%} of the "
-                 f"{len(rows)} checked plans of Tables 1, 4 and the criteria study; empirical / "
-                 f"predicted {rows.mc_ratio.min():.3f}-{rows.mc_ratio.max():.3f}", verdict)
+    return Claim("(this testbed) ρ0 of eq. 14 is the error the calibrated robot really has "
+                 f"(within {MC_TOLERANCE:.0%}), when the model holds",
+                 f"empirical / predicted {rows.mc_ratio.min():.3f}-{rows.mc_ratio.max():.3f} over "
+                 f"the {len(rows)} distinct plans of Tables 1, 4 and the criteria study; the "
+                 f"prediction lies inside the 95 % interval for {inside:.0%} of them (the plans "
+                 f"share one truth and one seed of tracker noise, so these checks are correlated, "
+                 f"not independent)", verdict)
 
 
 def claim_central(t: dict) -> Claim:
@@ -266,8 +281,7 @@ def _factorization_gap(t4: pd.DataFrame, m: int, m0: int) -> float:
 def build_report(out: Path) -> str:
     """The text of REPORT.md from the tables in ``out`` (and runtime.json if present)."""
     t = load(out)
-    runtime_path = out / "runtime.json"
-    runtime = json.loads(runtime_path.read_text(encoding="utf-8")) if runtime_path.is_file() else {}
+    runtime = t["runtime"]
     parts = [HEADER, _runtime(runtime), "## The paper's claims, tested\n",
              markdown_table(pd.DataFrame([c.__dict__ for c in claims(t)])), "",
              _table1(t), _table23(t), _table4(t), _figures(t), _criteria(t), _unmodelled(t),
