@@ -1,6 +1,6 @@
 """``python -m experiments.report [--out DIR]``: ``REPORT.md`` rebuilt from the CSVs and runtime.json.
 
-Nothing here is typed in by hand but the paper's numbers (:mod:`experiments.seed_tables`) and the
+Nothing here is typed in by hand but the paper's numbers (:mod:`testbed.seed_paper`) and the
 explanations: every measured number and every verdict on the paper's claims is computed from the
 committed tables, so that the report cannot drift from them (a test rebuilds it and compares).
 The output is deterministic: no clock is read.
@@ -19,7 +19,8 @@ import numpy as np
 import pandas as pd
 
 from experiments.common import RESULTS, markdown_table
-from experiments.seed_tables import (
+from testbed.atomic import write_text
+from testbed.seed_paper import (
     SEED_3X4_GAP,
     SEED_GA_GAP,
     SEED_GA_SPREAD,
@@ -30,7 +31,6 @@ from experiments.seed_tables import (
     SEED_TIME,
     seconds,
 )
-from testbed.atomic import write_text
 
 HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
 TABLES = ("table1_rho0", "table2_wall_time", "table3_all_cores", "table4_repetition",

@@ -13,14 +13,14 @@ import time
 
 import numpy as np
 
-from experiments.seed_tables import (
+from testbed.bench.single_core import pin_one_core
+from testbed.seed_paper import (
     SEED_HYBRID_M12,
     SEED_M,
     SEED_PARALLEL_TIME,
     SEED_RHO0,
     SEED_TIME,
 )
-from testbed.bench.single_core import pin_one_core
 
 QUICK = {"random": 1_000, "gradient": 200, "genetic": 20, "hybrid": 20, "exchange": 4}
 ORDER = ("random", "gradient", "genetic", "hybrid", "exchange")
