@@ -119,3 +119,39 @@ def test_resolved_configuration_is_written_back_and_reads_the_same(tmp_path):
     again = load_config(folder.config)
     assert again.plan.settings["runs"] == 6 and again.plan.settings["evolution"]["generations"] == 8
     assert again.replace("plan", settings={}) == config.replace("plan", settings={})
+
+
+def test_campaign_killed_during_the_monte_carlo_stage_resumes_to_the_same_figures(tmp_path):
+    """A real SIGKILL mid-stage: only whole chunk files survive, and --resume finishes the job."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    config = tmp_path / "c.toml"
+    config.write_text(
+        "[scenario]\nname = 'geometric'\n[plan]\nsettings = { runs = 6 }\n"
+        "[validation]\ntrials = 3000\nchunk_trials = 10\n[run]\nseed = 5\nworkers = 1\nrender = false\n"
+    )
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "testbed.campaign", "--config", str(config),
+                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    chunks = out / "mc_chunks"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if chunks.is_dir() and len(list(chunks.glob("trials_*.csv"))) >= 3:
+            proc.send_signal(signal.SIGKILL)
+            break
+        time.sleep(0.01)
+    proc.wait(timeout=60)
+    if (out / "summary.json").exists():
+        pytest.skip("the Monte-Carlo stage finished before it could be killed")
+    import pandas as pd
+
+    for chunk in chunks.glob("trials_*.csv"):  # a kill mid-write leaves at most a hidden temp file
+        assert len(pd.read_csv(chunk)) == 10, chunk.name
+    assert main(["--resume", "--out", str(out)]) == 0
+    straight = Campaign(load_config(config), check_folder(tmp_path / "straight", False)).run()
+    resumed = json.loads((out / "summary.json").read_text())
+    for key in ("rho0_predicted_mm", "rho0_empirical_mm", "rho0_ci95_mm", "error_after_mm"):
+        assert resumed[key] == straight[key], key
