@@ -16,7 +16,7 @@ import pandas as pd
 
 from testbed.errors import InputError, JointLimitError
 from testbed.robot_model import RobotModel, load_robot
-from testbed.table_io import read_csv
+from testbed.table_io import read_table
 from testbed.wrench import RATED_FORCE_N, Wrench
 
 JOINT_COLUMNS = tuple(f"q{j}_deg" for j in range(1, 7))
@@ -122,11 +122,4 @@ class ExperimentSet:
     @classmethod
     def read_csv(cls, path: str | Path, robot: RobotModel | None = None,
                  max_force_n: float = RATED_FORCE_N) -> ExperimentSet:
-        path = Path(path)
-        if not path.is_file():
-            raise InputError(f"plan file {path} does not exist")
-        try:
-            frame = read_csv(path)
-        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-            raise InputError(f"{path} is not a readable CSV table: {exc}") from exc
-        return cls.from_frame(frame, robot, max_force_n, source=str(path))
+        return cls.from_frame(read_table(path, "plan"), robot, max_force_n, source=str(path))

@@ -33,7 +33,7 @@ from testbed.identifiability import MAX_CONDITION, check_identifiability
 from testbed.parameters import Deviation, ParameterSet, parameter_set
 from testbed.robot_model import RobotModel, load_robot
 from testbed.scenarios import Scenario, get_scenario
-from testbed.table_io import read_csv
+from testbed.table_io import read_table
 from testbed.wrench import RATED_FORCE_N
 
 METHODS = ("iterated", "linear")
@@ -265,14 +265,8 @@ def read_measurements(measurements, robot: RobotModel | None = None):
     """Experiments and measured SMR positions (m, 3) [mm] from a tracker table or its CSV."""
     source = "measurements"
     if not isinstance(measurements, pd.DataFrame):
-        path = Path(measurements)
-        if not path.is_file():
-            raise InputError(f"measurement file {path} does not exist")
-        try:
-            measurements = read_csv(path)
-        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-            raise InputError(f"{path} is not a readable CSV table: {exc}") from exc
-        source = str(path)
+        source = str(measurements)
+        measurements = read_table(measurements, "measurement")
     missing = [c for c in POSITION_COLUMNS if c not in measurements.columns]
     if missing:
         raise InputError(
