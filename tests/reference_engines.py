@@ -19,9 +19,10 @@ def random_deviation(rng, selection="geometric12", scale=1.0, space=None) -> Dev
 
 
 def every_geometric_parameter(robot):
-    """The full list ``geometric`` and the tool body's shifts: every parameter that is not a
-    compliance."""
-    return robot.parameter_set([s.name for s in robot.parameters.specs if s.kind != "compliance"])
+    """The full list ``geometric`` and the tool body's shifts: every parameter of the robot's
+    geometry (not a compliance, nor the base frame's placement in a tracker's frame)."""
+    return robot.parameter_set([s.name for s in robot.parameters.specs
+                                if s.kind not in ("compliance", "frame")])
 
 
 def mujoco_points(model, q_rad):

@@ -135,7 +135,7 @@ def test_estimator_jacobian_at_a_deviated_loaded_model_matches_central_differenc
 
 
 def test_estimator_with_the_truths_parameters_reproduces_the_simulated_robot(arm, arm_chain, rng):
-    params = arm.parameter_set([s.name for s in arm.parameters.specs])
+    params = arm.parameter_set([s.name for s in arm.parameters.specs if s.kind != "frame"])
     deviation = _deviation(arm, rng, params.geometric)
     truth = TrueRobot(deviation, arm.compliance_rad_per_Nm)
     q = arm.random_configurations(rng, 20)

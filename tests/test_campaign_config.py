@@ -8,10 +8,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from testbed.campaign.config import DEFAULT_SCENARIO, CampaignConfig, config_toml, load_config, merge
+from testbed.campaign.config import (
+    DEFAULT_SCENARIO,
+    CampaignConfig,
+    config_toml,
+    default_m,
+    load_config,
+    merge,
+)
 from testbed.campaign.planner_settings import build_planner, planner_settings
 from testbed.errors import InputError
 from testbed.planning.planners import PLANNERS, Repetition
+from testbed.robot.robot_model import load_robot
 from testbed.scenario import SCENARIOS, Constraints, TruthSpec, get_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,7 +34,9 @@ def load_text(tmp_path, text: str):
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_a_named_scenario_comes_through_the_reader_unchanged(tmp_path, name):
     assert load_text(tmp_path, f"[scenario]\nname = '{name}'\n").scenario == get_scenario(name)
-    assert load_config(None, name) == CampaignConfig(scenario=get_scenario(name))
+    scenario = get_scenario(name)
+    m = default_m(len(scenario.parameters_for(load_robot())))  # 12 unless the set is large
+    assert load_config(None, name) == CampaignConfig(scenario=scenario).replace("plan", m=m)
 
 
 def test_the_default_campaign_is_the_combined_scenario():

@@ -38,6 +38,7 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
 # without the estimator.
 ALLOWED: dict[str, tuple[str, ...]] = {
     "testbed.scenario.scenario": ("testbed.estimator.minimal_set",),
+    "testbed.scenario.selection": ("testbed.estimator.minimal_set",),
 }
 
 

@@ -14,7 +14,7 @@ import pytest
 from robot_files import ASSET_ARMS, write_test_arm
 
 from testbed.errors import InputError, ModelFileError
-from testbed.estimator.minimal_set import identifiable_set
+from testbed.estimator.minimal_set import identifiable_set, minimal_of
 from testbed.robot.robot_model import load_robot
 from testbed.scenario import SCENARIOS, Constraints, TruthSpec, get_scenario
 
@@ -24,7 +24,11 @@ UR5E, IIWA = (load_robot(ASSET_ARMS[name]) for name in ("ur5e", "iiwa14"))
 @pytest.mark.parametrize("name", list(SCENARIOS))
 def test_on_the_kr270_every_answer_is_todays(robot, name):
     scenario = get_scenario(name)
-    assert scenario.parameters_for(robot).names == scenario.parameter_set.names
+    expected = scenario.parameter_set
+    if scenario.minimal_set:  # the cell: the factorisation's minimal set of the named candidates
+        expected = minimal_of(robot, expected, scenario.max_force_N).identifiable
+        assert len(expected) < len(scenario.parameter_set)
+    assert scenario.parameters_for(robot).names == expected.names
     assert np.array_equal(scenario.test_pose_rad_for(robot), scenario.test_pose_rad)
     assert np.array_equal(scenario.test_force_N_for(robot), scenario.test_wrench.force_N)
     assert scenario.max_force_N_for(robot) == scenario.max_force_N
@@ -40,7 +44,8 @@ def test_on_another_robot_the_intent_is_made_identifiable(arm, name):
     params = scenario.parameters_for(arm)
     rating = arm.rated_force_N
     expected = identifiable_set(arm, geometric=name != "elastostatic",
-                                compliances=name != "geometric", max_force_N=rating)
+                                compliances=name != "geometric", max_force_N=rating,
+                                frames=name == "cell")
     assert params.names == expected.names and params.space == arm.parameters
     assert scenario.max_force_N_for(arm) == (0.0 if name == "geometric" else rating)
     truth = scenario.truth_for(arm)

@@ -80,6 +80,8 @@ def geometric_jacobian(pose: ChainPose, parameters, point: str = "smr") -> np.nd
         elif spec.kind == "rotation":
             columns.append(np.cross(pose.turn_direction(spec.index, spec.axis),
                                     p - pose.origins[..., spec.index, :]))
+        elif spec.kind == "frame":
+            columns.append(_frame_column(spec.axis, p))
         elif pose.chain.prismatic[spec.index]:
             columns.append(pose.axes[..., spec.index, :])
         else:
@@ -102,6 +104,8 @@ def geometric_jacobian_derivative(pose: ChainPose, parameters, point: str = "smr
             out.append(np.cross(w, column[..., None, :]) * (k_index < spec.index)[:, None])
         elif spec.kind == "rotation":
             out.append(_turn_column_derivative(pose, spec.index, spec.axis, v, w, point))
+        elif spec.kind == "frame":
+            out.append(_frame_column(spec.axis, v) if spec.axis >= 3 else np.zeros_like(v))
         elif pose.chain.prismatic[spec.index]:
             out.append(dv[..., :, spec.index, :] / MM_PER_M)
         else:
@@ -137,6 +141,15 @@ def _shift_column(pose: ChainPose, spec, point: str) -> np.ndarray:
     if spec.index == pose.chain.n_joints + 1 and point != "smr":  # the SMR's shift moves it alone
         return np.zeros(np.broadcast_shapes(column.shape, pose.tool_origin.shape))
     return column
+
+
+def _frame_column(axis: int, p: np.ndarray) -> np.ndarray:
+    """A base-frame parameter's column at the nominal registration, in base-frame coordinates:
+    a translation moves every point by e_axis, a turn about e moves p by e × p (docs/cell.md).
+    Applied to joint columns v (..., n, 3) it gives the derivative of the turn's column."""
+    if axis < 3:
+        return np.broadcast_to(np.eye(3)[axis], p.shape).copy()
+    return np.cross(np.eye(3)[axis - 3], p)
 
 
 def _turn_column_derivative(pose: ChainPose, joint: int, which: int, v, w, point: str):

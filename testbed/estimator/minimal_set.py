@@ -13,6 +13,7 @@ the columns in the order of preference and passes names, units and numbers on.
 from __future__ import annotations
 
 import hashlib
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,9 +33,9 @@ SET_POSES = 200  # random poses of identifiable_set: a few times the parameters 
 SET_SEED = 12  # its seed, fixed: the set of a robot file is one answer, not a draw
 # Preference of the base columns: engineers calibrate zero offsets and link lengths; the redundant
 # rotations and SMR coordinates merge into them (base_parameters, "Which columns").
-_PREFERENCE = {"offset": 0, "length": 1, "rotation": 2, "compliance": 4}
+_PREFERENCE = {"offset": 0, "length": 1, "rotation": 2, "frame": 3.5, "compliance": 4}
 _AXIS = "xyz"
-_SETS: dict[tuple, tuple[str, ...]] = {}  # identifiable_set's answers by robot file hash
+_SETS: dict[tuple, MinimalSet] = {}  # minimal_of's answers by robot file hash and selection
 
 
 def random_experiments(robot: RobotModel, n: int, rng: np.random.Generator,
@@ -82,11 +83,13 @@ def minimal_set(experiments: ExperimentSet, parameters=FULL_LIST,
 
 
 def identifiable_set(robot: RobotModel, geometric: bool, compliances: bool,
-                     max_force_N: float = 0.0) -> ParameterSet:
-    """The minimal set of a scenario's intent on a robot, position-only, the base and SMR known.
+                     max_force_N: float = 0.0, frames: bool = False) -> ParameterSet:
+    """The minimal set of a scenario's intent on a robot, position-only.
 
     Geometric: the base parameters of every joint placement and zero offset (``placements`` +
-    ``offsets``). Compliances: those of ``compliances`` that vertical loads up to ``max_force_N``
+    ``offsets``), with the base frame and the SMR known; ``frames``: with the base frame's
+    placement (``base_frame``) and the SMR (``smr``) unknown too, as a tracker in its own frame
+    sees them. Compliances: those of ``compliances`` that vertical loads up to ``max_force_N``
     show, found jointly with the geometric ones when both are asked for. Found over
     ``SET_POSES`` random poses of seed ``SET_SEED`` and kept per robot file contents (hash), so a
     robot's set is the same in every command.
@@ -99,17 +102,64 @@ def identifiable_set(robot: RobotModel, geometric: bool, compliances: bool,
         raise InputError("an identifiable set needs geometric parameters, compliances or both")
     if compliances and max_force_N <= 0:
         raise InputError("compliances are identifiable only under loads; give max_force_N > 0")
-    selection = "+".join([KNOWN_FREE] * geometric + ["compliances"] * compliances)
-    key = (hashlib.sha256(robot.mjcf_path.read_bytes()).hexdigest(), selection,
-           float(max_force_N) if compliances else 0.0)
+    selection = candidates(geometric, compliances, frames)
+    return minimal_of(robot, robot.parameter_set(selection), max_force_N).identifiable
+
+
+def candidates(geometric: bool, compliances: bool, frames: bool) -> str:
+    """The selection :func:`identifiable_set` reduces for a scenario's intent."""
+    return "+".join([KNOWN_FREE] * geometric + ["smr+base_frame"] * frames
+                    + ["compliances"] * compliances)
+
+
+def minimal_of(robot: RobotModel, params: ParameterSet, max_force_N: float = 0.0) -> MinimalSet:
+    """The minimal identifiable set of ``params`` on a robot and what merged, position-only.
+
+    Over ``SET_POSES`` random poses of seed ``SET_SEED``, loaded up to ``max_force_N`` when the
+    set holds compliances; kept per robot file contents (hash) and selection.
+
+    Raises:
+        IdentifiabilityError: the rank has no clear gap over the poses (the note says why).
+    """
+    force = float(max_force_N) if params.mask("compliance").any() else 0.0
+    key = (hashlib.sha256(robot.mjcf_path.read_bytes()).hexdigest(), params.names, force)
     if key not in _SETS:
         rng = np.random.default_rng(SET_SEED)
-        experiments = random_experiments(robot, SET_POSES, rng, key[2])
-        result = minimal_set(experiments, selection, robot)
+        experiments = random_experiments(robot, SET_POSES, rng, force)
+        result = minimal_set(experiments, params, robot)
         if not result.clear_gap:
             raise IdentifiabilityError(f"{robot.mjcf_path.name}: {result.gap_note}")
-        _SETS[key] = tuple(result.names[i] for i in result.base if i not in result.unseen)
-    return robot.parameter_set(list(_SETS[key]))
+        kept = robot.parameter_set([result.names[i] for i in result.base])
+        _SETS[key] = MinimalSet(kept, result)
+    return _SETS[key]
+
+
+@dataclass(frozen=True)
+class MinimalSet:
+    """A parameter selection reduced to what position measurements identify.
+
+    Attributes:
+        identifiable: The base parameters, in the robot space's order.
+        factorisation: The rank-revealing factorisation's result (merges, unseen columns).
+    """
+
+    identifiable: ParameterSet
+    factorisation: BaseParameters
+
+    @property
+    def merges(self) -> tuple[str, ...]:
+        """One line per dropped parameter that merged into others (``"base.z_mm merges into
+        d1"``); the unseen ones are not merges."""
+        result = self.factorisation
+        return tuple(result.merge(result.names[i]) for i in result.dropped
+                     if i not in result.unseen)
+
+    @property
+    def combinations(self) -> dict[str, str]:
+        """What each base parameter that absorbed others stands for, by name
+        (``{"d1": "d1 + base.z_mm"}``)."""
+        return {name: self.factorisation.combination(name)
+                for name in self.factorisation.merged_into}
 
 
 def what_it_moves(spec: ParameterSpec, robot: RobotModel) -> str:
@@ -122,6 +172,9 @@ def what_it_moves(spec: ParameterSpec, robot: RobotModel) -> str:
             return f"{_AXIS[spec.axis]} of {robot.tool_body} in {robot.tool_parent_body}"
         return (f"{_AXIS[spec.axis]} of {robot.body_names[spec.index]}'s origin in "
                 f"{robot.parent_body_names[spec.index]}")
+    if spec.kind == "frame":
+        what = f"{_AXIS[spec.axis]} of" if spec.axis < 3 else f"turn about the {_AXIS[spec.axis - 3]} axis of"
+        return f"{what} the base frame in its nominal place (docs/cell.md, tracker frame)"
     joint = robot.joint_names[spec.index]
     if spec.kind == "rotation":
         axis = spec.generic.rsplit("rot_", 1)[1].split("_")[0]
@@ -129,4 +182,5 @@ def what_it_moves(spec: ParameterSpec, robot: RobotModel) -> str:
                 f"(perpendicular to the joint)")
     if spec.kind == "offset":
         return f"zero offset of joint {joint} (true value = commanded + offset)"
+
     return f"compliance of joint {joint}'s spring (deflection per joint torque)"

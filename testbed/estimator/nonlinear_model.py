@@ -33,6 +33,7 @@ from testbed.estimator.geometric_jacobian import (
     point_jacobian,
     point_jacobian_derivative,
 )
+from testbed.estimator.measurement_frame import MeasurementFrame, apply_frame
 from testbed.estimator.observation import observation_matrix
 from testbed.estimator.serial_chain import MM_PER_M, ChainPose, SerialChain
 from testbed.robot.parameters import Deviation, ParameterSet
@@ -52,24 +53,31 @@ class EstimatorModel:
         parameters: The identified parameters, in the order of X.
         point: The tool point that is measured (``"smr"``).
         chunk: Configurations per numpy pass (a few thousand keep temporaries in cache).
+        frame: The frame the measurements are in (nominal placement; default the base frame).
+            Positions and Jacobians are in it, with the ``frame`` parameters' placement applied
+            (:mod:`~testbed.estimator.measurement_frame`).
     """
 
     chain: SerialChain
     parameters: ParameterSet
     point: str = "smr"
     chunk: int = 4096
+    frame: MeasurementFrame | None = None
 
     @classmethod
-    def nominal(cls, parameters, robot: RobotModel | None = None, point: str = "smr"):
+    def nominal(cls, parameters, robot: RobotModel | None = None, point: str = "smr",
+                frame: MeasurementFrame | None = None):
         """The model of the nominal robot file, for a parameter set (name, union or list)."""
         chain = SerialChain.from_robot(robot or load_robot())
-        return cls(chain, chain.parameters.parameter_set(parameters), point)
+        return cls(chain, chain.parameters.parameter_set(parameters), point, frame=frame)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", self.chain.parameters.parameter_set(self.parameters))
+        if self.frame is None:
+            object.__setattr__(self, "frame", MeasurementFrame.base())
 
     def predict_mm(self, values, q_rad, wrench: Wrench | None = None) -> np.ndarray:
-        """SMR positions p(X; q, w), shape (..., 3), in [mm].
+        """SMR positions p(X; q, w), shape (..., 3), in [mm], in the model's frame.
 
         Args:
             values: X, shape (..., p), each in its parameter's unit (lengths [mm], angles [rad],
@@ -116,9 +124,11 @@ class EstimatorModel:
         for start in range(0, n, self.chunk):
             part = slice(start, start + self.chunk)
             pose, tau, k, load = self._equilibrium(values[part], q[part], w[part])
-            positions[part] = pose.point(self.point)
+            part_jac = self._jacobian(pose, tau, k, load) if jacobian else None
+            positions[part], part_jac = apply_frame(self.frame, self.parameters, values[part],
+                                                    pose.point(self.point), part_jac)
             if jacobian:
-                jac[part] = self._jacobian(pose, tau, k, load)
+                jac[part] = part_jac
         positions = positions.reshape(batch + (3,))
         return positions, (jac.reshape(batch + (3, p)) if jacobian else None)
 

@@ -13,7 +13,12 @@ in the last link, placement n+1 the SMR site in the tool body), the generic name
   ``ref``), about the joint's anchor, in [rad]; the first of the two turns first;
 - ``j2.offset_rad`` (``j2.offset_mm`` for a slide): the joint's zero offset; the true joint value is
   the commanded one plus the offset;
-- ``j2.k``: the joint's compliance, in [rad/(N*m)] (a slide's in [m/N]) (Wu et al. eq. 6).
+- ``j2.k``: the joint's compliance, in [rad/(N*m)] (a slide's in [m/N]) (Wu et al. eq. 6);
+- ``base.x_mm`` ``base.y_mm`` ``base.z_mm`` ``base.rot_x_rad`` ``base.rot_y_rad``
+  ``base.rot_z_rad`` (kind ``frame``, every robot): the robot base frame's placement in its nominal
+  placement, as the tracker sees it: a base-frame point p is at Rx(a) Ry(b) Rz(c) p + (x, y, z) in
+  the nominal base frame (docs/cell.md, "Tracker frame"). They exist for measurements in the
+  tracker's own frame; the robot itself does not depend on them.
 
 A model file may name parameters its own way, in its ``<custom>`` text ``testbed:aliases`` (the
 KR 270's ``d1 … d6``, ``theta1 … theta6``, ``k1 … k6``) and ``testbed:sets`` (``paper9`` …;
@@ -32,7 +37,9 @@ import numpy as np
 
 from testbed.errors import ParameterError
 
-KINDS = ("length", "rotation", "offset", "compliance")  # the order of kinds in every space
+KINDS = ("length", "rotation", "offset", "frame", "compliance")  # the order of kinds in every space
+FRAME_NAMES = ("base.x_mm", "base.y_mm", "base.z_mm", "base.rot_x_rad", "base.rot_y_rad",
+               "base.rot_z_rad")
 AXIS_NAMES = "xyz"
 
 
@@ -133,6 +140,8 @@ def _generic_specs(prismatic, rotation_names, has_tool: bool) -> list[ParameterS
         unit = "mm" if slide else "rad"
         name = f"j{j + 1}.offset_{unit}"
         specs.append(ParameterSpec(name, name, "offset", unit, j))
+    specs += [ParameterSpec(name, name, "frame", name.rsplit("_", 1)[1], -1, c)
+              for c, name in enumerate(FRAME_NAMES)]
     for j, slide in enumerate(prismatic):
         specs.append(ParameterSpec(f"j{j + 1}.k", f"j{j + 1}.k", "compliance",
                                    "m/N" if slide else "rad/(N*m)", j))

@@ -3,7 +3,8 @@ ordered sets drawn from it (the columns of an observation matrix).
 
 What the parameters are and how they are named is :mod:`testbed.robot.parameter_names`. Generic
 named sets exist for every robot: ``geometric`` (every joint placement, zero offset and the SMR: the
-full list for identifiability analysis), ``placements``, ``offsets``, ``smr``, ``compliances``; a
+full list for identifiability analysis), ``placements``, ``offsets``, ``smr``, ``compliances``, and
+``base_frame`` (the base frame's placement as a tracker in its own frame sees it); a
 model file adds its own (the KR 270's ``paper9``, ``geometric12``, ``elastostatic5``,
 ``elastostatic6``). A selection is a named set, a ``+``-union of sets and names, or a list of names.
 """
@@ -106,7 +107,8 @@ class ParameterSpace:
     def named_geometry(self) -> tuple[str, ...]:
         """The geometric parameters the model file names (its aliases, the KR 270's twelve), or
         the full list ``geometric`` when it names none: what a truth file always lists."""
-        named = tuple(s.name for s in self.specs if s.kind != "compliance" and s.name != s.generic)
+        named = tuple(s.name for s in self.specs if s.kind not in ("compliance", "frame")
+                      and s.name != s.generic)
         return named or self.named_sets["geometric"]
 
     def canonical_name(self, name: str) -> str:
@@ -161,9 +163,10 @@ class ParameterSpace:
         smr = of(lambda s: s.kind == "length" and s.index == n + 1)
         offsets = of(lambda s: s.kind == "offset")
         compliances = of(lambda s: s.kind == "compliance")
+        base_frame = of(lambda s: s.kind == "frame")
         geometric = tuple(name for name in self.names if name in {*placements, *smr, *offsets})
         return {"geometric": geometric, "placements": placements, "offsets": offsets,
-                "smr": smr, "compliances": compliances}
+                "smr": smr, "compliances": compliances, "base_frame": base_frame}
 
 
 @dataclass(frozen=True)

@@ -99,6 +99,10 @@ class Deviation:
             offsets[..., slides] /= SLIDE_MM_PER_M
         return offsets
 
+    def frame_values(self) -> np.ndarray:
+        """The base frame's placement (x, y, z [mm], a, b, c [rad]), shape (..., 6)."""
+        return self._gather("frame", (6,), lambda spec: (spec.axis,))
+
     def compliances(self) -> np.ndarray | None:
         """Compliance of each joint, shape (..., n), or None when the deviation holds none."""
         if not self.has("compliance"):

@@ -7,9 +7,12 @@ its dataclass, stated once in :mod:`~testbed.scenario.scenario`,
 
 from __future__ import annotations
 
+import numpy as np
+
 from testbed.errors import InputError
 from testbed.robot.wrench import RATED_FORCE_N
 from testbed.scenario.scenario import Scenario
+from testbed.scenario.tracker import TrackerSpec
 from testbed.scenario.truth_spec import TruthSpec
 
 LOADED_TEST_FORCE_N = (0.0, 0.0, 1000.0)  # the process force w0 at the test pose of loaded scenarios
@@ -30,6 +33,20 @@ SCENARIOS: dict[str, Scenario] = {
         max_force_N=RATED_FORCE_N,
         loads_required=False,
         test_force_N=LOADED_TEST_FORCE_N,
+    ),
+    # combined in a real cell (docs/cell.md): the tracker in its own frame, registered roughly,
+    # the SMR's centre unknown, the tracker's range-dependent error; every named length and
+    # offset of the robot deviates, and the minimal set decides what is identified
+    "cell": Scenario(
+        "cell",
+        "geometric12+elastostatic5+base_frame+smr",
+        max_force_N=RATED_FORCE_N,
+        loads_required=False,
+        test_force_N=LOADED_TEST_FORCE_N,
+        truth=TruthSpec(deviating="geometric12", registration_std_mm=10.0,
+                        registration_std_rad=float(np.deg2rad(0.5)), smr_std_mm=1.0),
+        tracker=TrackerSpec(frame="tracker", noise="range"),
+        minimal_set=True,
     ),
 }
 

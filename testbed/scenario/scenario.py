@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from testbed.errors import ParameterError
 from testbed.robot.parameters import ParameterSet, parameter_set
 from testbed.robot.wrench import Wrench
 from testbed.scenario import scaling
@@ -21,6 +20,8 @@ from testbed.scenario.checks import (
     check_test_conditions,
 )
 from testbed.scenario.constraints import Constraints
+from testbed.scenario.selection import check_no_merged_pair, intent_of, read_selection
+from testbed.scenario.tracker import TrackerNoise, TrackerSpec
 from testbed.scenario.truth_spec import TruthSpec
 from testbed.setting_checks import check_parameter_set, check_real, check_reals, refuse
 
@@ -64,6 +65,11 @@ class Scenario:
             divide by it; a noise-free simulation is ``measure --sigma-mm 0``), in [mm].
         constraints: Work-cell constraints.
         truth: How the simulated robot is drawn.
+        tracker: The tracker: the frame it reports in, its placement and error model
+            (``[tracker]`` in TOML; docs/cell.md). Its ``range`` model replaces ``sigma_mm``.
+        minimal_set: Identify the minimal identifiable set of ``parameters`` (the rank-revealing
+            factorisation keeps the earlier of merging parameters and names the merges) rather
+            than ``parameters`` as given, which must then hold no merged pair.
     """
 
     name: str
@@ -75,6 +81,8 @@ class Scenario:
     sigma_mm: float = DEFAULT_SIGMA_MM
     constraints: Constraints = field(default_factory=Constraints)
     truth: TruthSpec = field(default_factory=TruthSpec)
+    tracker: TrackerSpec = field(default_factory=TrackerSpec)
+    minimal_set: bool = False
 
     def __post_init__(self) -> None:
         params = check_parameter_set("[scenario] parameters", self.parameters)
@@ -92,6 +100,11 @@ class Scenario:
         check_real("[scenario] sigma_mm", self.sigma_mm, 0.0, low_open=True, unit="mm",
                    fix="give the tracker's noise per coordinate, e.g. 0.03 (a noise-free "
                        "simulation is python -m testbed measure --sigma-mm 0)")
+        if self.truth.misplaces_tracker and not self.tracker.in_tracker_frame:
+            refuse("[truth] registration_std_mm", self.truth.registration_std_mm,
+                   "misplaces the tracker, but [tracker] frame = 'base' reads its measurements "
+                   "as if it were registered exactly", "set [tracker] frame = 'tracker' (the "
+                   "estimator then identifies the registration), or the registration errors to 0")
 
     def validate(self, robot: RobotModel | None = None) -> Scenario:
         """Check what needs the robot and the constraints; returns the scenario.
@@ -114,8 +127,15 @@ class Scenario:
         check_loads_allowed(self, constraints, robot)
         check_test_conditions(self.test_pose_rad_for(robot)[None], test_force[None], constraints,
                               robot)
+        if not self.minimal_set:
+            check_no_merged_pair(self.parameters, params, self.max_force_N_for(robot), robot)
         self.truth_for(robot)
         return self
+
+    @property
+    def noise(self) -> TrackerNoise:
+        """The tracker's error model: isotropic ``sigma_mm``, or the ``[tracker]`` range model."""
+        return TrackerNoise.of(self.tracker, self.sigma_mm)
 
     @property
     def parameter_set(self) -> ParameterSet:
@@ -153,12 +173,29 @@ class Scenario:
             InputError: ``parameters`` names a set neither the robot nor the KR 270 knows.
         """
         own, intent = read_selection("[scenario] parameters", self.parameters, robot)
-        if own is not None:
+        if own is not None and not self.minimal_set:
             return own
-        from testbed.estimator.minimal_set import identifiable_set
+        from testbed.estimator.minimal_set import identifiable_set, minimal_of
 
-        return identifiable_set(robot, bool(len(intent.geometric)), bool(len(intent.compliances)),
-                                self.max_force_N_for(robot))
+        if own is not None:
+            return minimal_of(robot, own, self.max_force_N_for(robot)).identifiable
+        geometric, compliances, frames = intent_of(intent)
+        return identifiable_set(robot, geometric, compliances, self.max_force_N_for(robot), frames)
+
+    def merges_for(self, robot: RobotModel) -> tuple[str, ...]:
+        """What merged when the identified set was reduced (``"base.z_mm merges into d1"``), and
+        the combinations the kept parameters stand for (``"d1 = d1 + base.z_mm"``); empty for a
+        set identified as given."""
+        from testbed.estimator.minimal_set import candidates, minimal_of
+
+        own, intent = read_selection("[scenario] parameters", self.parameters, robot)
+        if own is not None and not self.minimal_set:
+            return ()
+        if own is None:
+            own = robot.parameter_set(candidates(*intent_of(intent)))
+        reduced = minimal_of(robot, own, self.max_force_N_for(robot))
+        return reduced.merges + tuple(f"{name}' = {combination}"
+                                      for name, combination in reduced.combinations.items())
 
     def test_pose_rad_for(self, robot: RobotModel) -> np.ndarray:
         """The test pose on ``robot``, shape (n,), in [rad] ([m] for a slide).
@@ -230,21 +267,3 @@ class Scenario:
         from testbed.scenario.defaults import SCENARIOS
 
         return SCENARIOS.get(self.name, self)
-
-
-def read_selection(key: str, selection: str, robot: RobotModel):
-    """A scenario's parameter selection on ``robot``: ``(the robot's set, None)`` if the robot's
-    space reads it, else ``(None, the KR 270's set)``, whose kinds are the scenario's intent.
-
-    Raises:
-        InputError: naming ``key``, when neither reads it.
-    """
-    try:
-        return robot.parameter_set(selection), None
-    except ParameterError as exc:
-        not_robots = exc
-    try:
-        return None, parameter_set(selection)
-    except ParameterError:
-        refuse(key, selection, f"is not a parameter set of {robot.mjcf_path.name}: {not_robots}",
-               "spell the names as listed")

@@ -28,6 +28,12 @@ class TruthSpec:
             each >= 0 (0 is rigid), in [rad/(N*m)]; None (``[]`` in TOML) takes the model file's
             (docs/robot.md). ``Scenario.truth_for`` checks the count against the robot.
         gravity: Whether the robot's own links weigh (an unmodelled effect; off in Wu et al.).
+        registration_std_mm: Error of the tracker's registration, per axis of its position, >= 0,
+            in [mm] (docs/cell.md: 10 mm); 0 places the tracker exactly where the scenario says.
+        registration_std_rad: Error of its registration about each axis, >= 0, in [rad]
+            (``registration_std_deg`` in TOML, in [deg]; docs/cell.md: 0.5°).
+        smr_std_mm: Error of the SMR's centre on the tool, per axis, >= 0, in [mm]
+            (docs/cell.md: 1 mm); 0 puts it exactly where the model file says.
     """
 
     deviating: str = "paper9"
@@ -36,6 +42,10 @@ class TruthSpec:
                                   metadata=toml_key("offset_std_deg", degrees=True))
     compliances_rad_per_Nm: tuple[float, ...] | None = None
     gravity: bool = False
+    registration_std_mm: float = 0.0
+    registration_std_rad: float = field(default=0.0,
+                                        metadata=toml_key("registration_std_deg", degrees=True))
+    smr_std_mm: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.deviating, str) or self.deviating.strip():
@@ -49,6 +59,14 @@ class TruthSpec:
         offset = self.offset_std_rad
         check_real("[truth] offset_std_deg", float(np.rad2deg(offset)) if is_real(offset) else offset,
                    0.0, unit="deg", fix="give the spread of the joint zero offsets (0 for none)")
+        check_real("[truth] registration_std_mm", self.registration_std_mm, 0.0, unit="mm",
+                   fix="give the spread of the tracker's registration error (0 for none)")
+        angle = self.registration_std_rad
+        check_real("[truth] registration_std_deg",
+                   float(np.rad2deg(angle)) if is_real(angle) else angle, 0.0, unit="deg",
+                   fix="give the spread of the tracker's registration error (0 for none)")
+        check_real("[truth] smr_std_mm", self.smr_std_mm, 0.0, unit="mm",
+                   fix="give the spread of the SMR centre's error on the tool (0 for none)")
         if self.compliances_rad_per_Nm is not None:
             k = check_reals("[truth] compliances_rad_per_Nm", self.compliances_rad_per_Nm, None,
                             "rad/(N*m)", "give one per joint (k1 ... k6 of the KR 270), or [] for "
@@ -56,3 +74,8 @@ class TruthSpec:
             if np.any(k < 0):
                 refuse("[truth] compliances_rad_per_Nm", self.compliances_rad_per_Nm,
                        "has a negative compliance", "use 0 for a rigid joint")
+
+    @property
+    def misplaces_tracker(self) -> bool:
+        """Whether the truth's tracker stands elsewhere than its nominal placement."""
+        return self.registration_std_mm > 0 or self.registration_std_rad > 0

@@ -68,6 +68,11 @@ class TrueRobot:
             raise ParameterError(
                 "a true robot's compliances go in compliances_rad_per_Nm, not in its deviation"
             )
+        if self.deviation.has("frame"):
+            raise ParameterError(
+                "a true robot's deviation holds no base-frame placement (base.*): where the "
+                "tracker really stands is the true tracker's placement (testbed.truth.laser_tracker)"
+            )
         space = self.deviation.parameters.space
         given = self.deviation.as_dict()
         params = _truth_parameters(space, [name for name, value in given.items() if value != 0.0])
@@ -157,7 +162,7 @@ class TrueRobot:
             raise InputError(f"{source}: unknown key(s) {described}; a truth file has the keys "
                              f"{', '.join(_KEYS)}")
         space = (robot or load_robot()).parameters
-        geometric = [spec for spec in space.specs if spec.kind != "compliance"]
+        geometric = [spec for spec in space.specs if spec.kind not in ("compliance", "frame")]
         listed = [space.spec(name) for name in space.named_geometry]
         deviation = _numbers(data, "deviation", listed, geometric, source)
         compliances = _numbers(data, "compliances_rad_per_Nm", _compliance_specs(space),
