@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from testbed.errors import ConvergenceError, InputError
-from testbed.estimator.identification import gauss_newton, identify
+from testbed.estimator.gauss_newton import gauss_newton
+from testbed.estimator.identification import identify
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.experiment_set import POSITION_COLUMNS
 from testbed.planning.random_plans import best_random_plan

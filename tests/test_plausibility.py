@@ -18,7 +18,8 @@ from testbed.cli import identify as identify_command
 from testbed.cli import validate as validate_command
 from testbed.errors import InputError, PlausibilityError, PlausibilityWarning
 from testbed.estimator import identification, plausibility
-from testbed.estimator.identification import gauss_newton, identify
+from testbed.estimator.gauss_newton import gauss_newton
+from testbed.estimator.identification import identify
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.experiment_set import LOAD_COLUMNS, POSITION_COLUMNS, ExperimentSet
 from testbed.planning.random_plans import best_random_plan
@@ -77,7 +78,7 @@ def test_positions_in_the_trackers_frame_are_refused_before_gauss_newton_fails(t
     frame[list(POSITION_COLUMNS)] += [300.0, -200.0, 100.0]  # 374 mm: a tracker's frame origin
     err = _refused(capsys, _cli(tmp_path, frame, "geometric")[0])
     assert re.search(r"a median 37\d\.\d mm from where the nominal model puts the SMR", err)
-    assert "base frame (not the tracker's)" in err
+    assert "give them in the robot's base frame" in err
 
 
 def test_loaded_rows_given_to_a_geometric_identification_are_refused(combined_gravity, tmp_path,

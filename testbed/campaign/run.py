@@ -45,7 +45,6 @@ class Campaign:
                  resuming: bool = False):
         from testbed.planning.problem import PlanningProblem
         from testbed.robot.robot_model import load_robot
-        from testbed.truth.laser_tracker import LaserTracker
 
         # everything below validates the configuration before any work starts, the robot first
         self.robot = load_robot(config.robot.path)
@@ -55,7 +54,6 @@ class Campaign:
         self.folder = folder
         self.resuming = resuming
         self.scenario = config.scenario
-        self.tracker = LaserTracker(self.scenario.sigma_mm)
         self.base_planner = build_planner(config.plan.planner, config.plan.settings)
         self.planner = build_planner(config.plan.planner, config.plan.settings, config.plan.repeat)
         self.problem = PlanningProblem(self.scenario, config.plan.m, config.plan.criterion,
@@ -142,7 +140,8 @@ class Campaign:
         from testbed.truth.true_robot import TrueRobot
 
         truth = TrueRobot.draw(np.random.default_rng(self.seeds.truth),
-                               self.scenario.truth_for(self.robot), self.robot)
+                               self.scenario.truth_for(self.robot), self.robot,
+                               self.scenario.tracker)
         truth.write_json(self.folder.truth)
 
     def _plan(self):
@@ -235,15 +234,10 @@ class Campaign:
     def _report(self, summary: dict) -> None:
         from testbed.campaign.report import ReportInputs, write_report
         from testbed.truth.true_robot import TrueRobot
+        from testbed.validation.true_values import beside_truth
 
-        identified = read_csv(self.folder.identified)
         truth = TrueRobot.read_json(self.folder.truth, self.robot)
-        space = self.robot.parameters
-        true_values = truth.deviation.as_dict() | {
-            spec.name: truth.compliances_rad_per_Nm[spec.index]
-            for spec in space.specs if spec.kind == "compliance"}
-        identified["truth"] = [true_values.get(space.canonical_name(name), 0.0)
-                               for name in identified["parameter"]]
+        identified = beside_truth(read_csv(self.folder.identified), truth, self.scenario, self.robot)
         plan_meta = json.loads(self.folder.plan_json.read_text(encoding="utf-8"))
         history = pd.DataFrame({"time_s": plan_meta["history"]["time_s"],
                                 "best_rho0_mm": plan_meta["history"]["best"]})
@@ -268,6 +262,13 @@ class Campaign:
         from testbed.truth.true_robot import TrueRobot
 
         return SimulatedRobot(TrueRobot.read_json(self.folder.truth, self.robot), self.robot)
+
+    @functools.cached_property
+    def tracker(self):
+        """The scenario's tracker, standing where the truth put it (``truth.json``)."""
+        from testbed.truth.laser_tracker import LaserTracker
+
+        return LaserTracker.for_scenario(self.scenario, self._simulated.truth.tracker)
 
     @functools.cached_property
     def _validation(self):

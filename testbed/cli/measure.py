@@ -53,6 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     import numpy as np
 
     from testbed.atomic import atomic_path
+    from testbed.estimator.weighting import describe
     from testbed.experiment_set import ExperimentSet
     from testbed.robot.robot_model import load_robot
     from testbed.scenario import get_scenario
@@ -63,7 +64,6 @@ def main(argv: list[str] | None = None) -> int:
 
     robot = load_robot(args.robot)
     scenario = get_scenario(args.scenario)
-    tracker = LaserTracker(scenario.sigma_mm if args.sigma_mm is None else args.sigma_mm)
     check_outputs({"--out": args.out, "--truth-out": args.truth_out}, {"--plan": args.plan})
     experiments = ExperimentSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
 
@@ -72,14 +72,16 @@ def main(argv: list[str] | None = None) -> int:
     noise_stream = np.random.default_rng(seeds.measurement_noise)
     truth_spec = scenario.truth_for(robot)
     truth_spec = replace(truth_spec, gravity=truth_spec.gravity or args.gravity)
-    truth = replace(TrueRobot.draw(truth_stream, truth_spec, robot),
+    truth = replace(TrueRobot.draw(truth_stream, truth_spec, robot, scenario.tracker),
                     metadata={"scenario": scenario.name, "seed": args.seed})
+    tracker = LaserTracker.for_scenario(scenario, truth.tracker, args.sigma_mm)
     measurements = tracker.measure(SimulatedRobot(truth, robot), experiments, noise_stream)
 
     with atomic_path(args.out) as tmp_out:
         measurements.to_csv(tmp_out, index=False)
         if args.truth_out is not None:
             truth.write_json(args.truth_out)
-    print(f"wrote {len(measurements)} measurements (sigma = {tracker.sigma_mm:g} mm) to {args.out}"
+    print(f"wrote {len(measurements)} measurements ({describe(tracker.noise)}; {tracker.frame} "
+          f"frame) to {args.out}"
           + (f" and the true robot to {args.truth_out}" if args.truth_out else ""))
     return 0

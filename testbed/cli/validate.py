@@ -60,8 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.trials < 2:
         raise InputError(f"--trials must be at least 2, got {args.trials}")
     check_outputs({"--out": args.out}, {"--plan": args.plan, "--truth": args.truth})
-    tracker = LaserTracker(scenario.sigma_mm if args.sigma_mm is None else args.sigma_mm)
-    check_validation_sigma(tracker.sigma_mm)
+    if args.sigma_mm is not None:
+        check_validation_sigma(args.sigma_mm)
     experiments = ExperimentSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
     if not scenario.loaded and experiments.is_loaded:
         raise InputError(f"{args.plan}: the '{scenario.name}' scenario has no loads, but the plan "
@@ -70,7 +70,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.truth is not None:
         truth = TrueRobot.read_json(args.truth, robot)
     else:
-        truth = TrueRobot.draw(np.random.default_rng(seeds.truth), scenario.truth_for(robot), robot)
+        truth = TrueRobot.draw(np.random.default_rng(seeds.truth), scenario.truth_for(robot), robot,
+                               scenario.tracker)
+    tracker = LaserTracker.for_scenario(scenario, truth.tracker, args.sigma_mm)
+    check_validation_sigma(tracker.sigma_mm)
     result = validate_plan(experiments, scenario, SimulatedRobot(truth, robot), tracker,
                            trials=args.trials, seed=seeds.monte_carlo, robot=robot)
     write_csv(args.out, result.frame)

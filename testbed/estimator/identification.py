@@ -13,8 +13,8 @@ Two estimators, both from the nominal pinocchio-derived model only:
 
 The covariance is Wu et al. eq. 11, σ² (Σ BᵢᵀBᵢ)⁻¹ with B at the estimate and σ the tracker's noise;
 the residual-based σ̂ = √(Σ‖rᵢ‖² / (3m − p)) is reported next to it as a check of that σ.
-:func:`gauss_newton` is the batched core: T measurement sets of the same plan at once, as the
-Monte-Carlo validation uses it.
+The batched core, T measurement sets of the same plan at once as the Monte-Carlo validation uses
+it, is :func:`testbed.estimator.gauss_newton.gauss_newton`.
 """
 
 from __future__ import annotations
@@ -27,12 +27,14 @@ import numpy as np
 import pandas as pd
 
 from testbed.errors import ConvergenceError, InputError
+from testbed.estimator.gauss_newton import MAX_ITERATIONS, XTOL, gauss_newton
 from testbed.estimator.information import (
     MAX_CONDITION,
     check_identifiability,
     inverse_information,
     scaled_least_squares_step,
 )
+from testbed.estimator.measurement_frame import MeasurementFrame
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.estimator.plausibility import (
     check_compliances,
@@ -40,6 +42,7 @@ from testbed.estimator.plausibility import (
     check_positions,
     check_residuals,
 )
+from testbed.estimator.weighting import criterion_sigma_mm, describe, whiten, whitening_at
 from testbed.experiment_set import (
     POSITION_COLUMNS,
     ExperimentSet,
@@ -49,11 +52,10 @@ from testbed.experiment_set import (
 from testbed.robot.parameters import Deviation, ParameterSet
 from testbed.robot.robot_model import RobotModel, load_robot
 from testbed.scenario import DEFAULT_SIGMA_MM, Scenario, get_scenario
+from testbed.scenario.tracker import TrackerNoise
 from testbed.table_io import check_columns, finite_column, read_table
 
 METHODS = ("iterated", "linear")
-XTOL = 1e-10  # relative step tolerance of Gauss–Newton, in scaled parameters
-MAX_ITERATIONS = 30
 
 
 @dataclass(frozen=True)
@@ -63,8 +65,10 @@ class IdentificationResult:
     Attributes:
         parameters: The identified parameters, in the order of every vector below.
         estimate: X̂, shape (p,): lengths [mm], offsets [rad], compliances [rad/(N*m)].
-        covariance: σ² (Σ BᵢᵀBᵢ)⁻¹ at the estimate (Wu et al. eq. 11), shape (p, p), in the units above.
-        sigma_mm: The σ of the covariance (the tracker's noise), in [mm].
+        covariance: (Σ Bᵢᵀ Σᵢ⁻¹ Bᵢ)⁻¹ at the estimate, shape (p, p), in the units above: σ² (Σ BᵢᵀBᵢ)⁻¹
+            (Wu et al. eq. 11) for the isotropic model.
+        sigma_mm: The σ of the covariance (the tracker's noise), in [mm]; nan for the
+            range-dependent model (``noise`` says which).
         sigma_hat_mm: √(Σ‖rᵢ‖² / (3m − p)), the noise the residuals suggest (nan if 3m = p), [mm].
         residuals_mm: Measured minus predicted SMR positions, shape (m, 3), in [mm].
         rms_mm: RMS of the residual coordinates, in [mm].
@@ -73,6 +77,10 @@ class IdentificationResult:
         time_s: Wall time of the identification, in [s].
         conditioning: Condition number of the Jacobi-scaled information matrix (scale-free).
         method: ``"iterated"`` or ``"linear"``.
+        noise: The tracker's error model the weights and the covariance come from, in words.
+        frame: The frame the measurements and the residuals are in.
+        chi2_per_dof: Σ‖Wᵢrᵢ‖² / (3m − p), the weighted residuals against their model: about 1
+            when the error model explains them ((σ̂/σ)² for the isotropic model).
     """
 
     parameters: ParameterSet
@@ -87,6 +95,9 @@ class IdentificationResult:
     time_s: float
     conditioning: float
     method: str
+    noise: str = ""
+    frame: MeasurementFrame | None = None
+    chi2_per_dof: float = float("nan")
 
     @property
     def std(self) -> np.ndarray:
@@ -105,59 +116,6 @@ class IdentificationResult:
             "std": self.std,
             "unit": self.parameters.units,
         })
-
-
-@dataclass(frozen=True)
-class GaussNewtonResult:
-    """The batched core's output for T measurement sets of one plan.
-
-    Attributes:
-        estimate: Shape (T, p).
-        residuals_mm: Shape (T, m, 3), measured minus predicted at the estimate.
-        jacobian: dp/dX at the estimate, shape (T, m, 3, p).
-        iterations: Shape (T,).
-        converged: Shape (T,).
-    """
-
-    estimate: np.ndarray
-    residuals_mm: np.ndarray
-    jacobian: np.ndarray
-    iterations: np.ndarray
-    converged: np.ndarray
-
-
-def gauss_newton(model: EstimatorModel, experiments: ExperimentSet, measured_mm: np.ndarray,
-                 xtol: float = XTOL, max_iterations: int = MAX_ITERATIONS) -> GaussNewtonResult:
-    """Nonlinear least squares for T measurement sets of the same plan at once, from nominal.
-
-    Each set iterates on its own and stops on its own tolerance (converged sets are frozen), so
-    a set's estimate does not depend on which other sets share the batch.
-
-    Args:
-        model: The estimator's model (nominal chain and identified parameters).
-        experiments: The plan, m experiments.
-        measured_mm: SMR measurements, shape (T, m, 3), in [mm].
-        xtol: Relative tolerance on the column-scaled step.
-        max_iterations: Iteration limit.
-    """
-    measured = np.asarray(measured_mm, dtype=float)
-    trials, p = measured.shape[0], len(model.parameters)
-    q, wrench = experiments.q_rad, experiments.wrench
-    x = np.zeros((trials, p))
-    iterations = np.zeros(trials, dtype=int)
-    converged = np.zeros(trials, dtype=bool)
-    for it in range(1, max_iterations + 1):
-        active = np.flatnonzero(~converged)
-        if active.size == 0:
-            break
-        pred, jac = model.predict_with_jacobian(x[active, None, :], q, wrench)
-        dx, dz_norm, scale = scaled_least_squares_step(jac, measured[active] - pred)
-        x[active] += dx
-        iterations[active] = it
-        z_norm = np.linalg.norm(scale * x[active], axis=-1)
-        converged[active] = dz_norm <= xtol * (xtol + z_norm)
-    pred, jac = model.predict_with_jacobian(x[:, None, :], q, wrench)
-    return GaussNewtonResult(x, measured - pred, jac, iterations, converged)
 
 
 def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str | ParameterSet,
@@ -196,52 +154,77 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
     if method not in METHODS:
         raise InputError(f"unknown identification method '{method}'; choose one of {METHODS}")
     robot = robot or load_robot()
-    params, sigma = _parameters_and_sigma(parameters, sigma_mm, robot)
+    params, noise, frame = _setting(parameters, sigma_mm, robot)
     source = "measurements" if isinstance(measurements, pd.DataFrame) else str(measurements)
     experiments, measured = read_measurements(measurements, robot, allow_extra)
     check_loads_match(experiments, params, source)
-    model = _model_of(params, robot, model)
+    model = _model_of(params, robot, model, frame)
+    weights = whitening_at(noise, frame.beam_mm(measured))
     nominal_pred, nominal_b = model.predict_with_jacobian(np.zeros(len(params)),
                                                           experiments.q_rad, experiments.wrench)
-    check_positions(measured, nominal_pred, source)
-    conditioning = check_identifiability(nominal_b, params, max_condition)
+    check_positions(measured, nominal_pred, source, frame.name)
+    conditioning = check_identifiability(whiten(nominal_b, weights), params, max_condition)
     estimate, iterations, residuals, jac = _fit(model, experiments, measured,
                                                 (nominal_pred, nominal_b), method, xtol,
-                                                max_iterations, conditioning)
-    check_residuals(residuals, experiments, len(params), sigma, source, accept_residuals)
-    information_inverse = inverse_information(jac)
+                                                max_iterations, conditioning, weights)
+    sigma = criterion_sigma_mm(noise)
+    weighted = whiten(residuals, weights)
+    check_residuals(weighted, experiments, len(params), sigma, source, accept_residuals,
+                    weights is not None)
+    information_inverse = inverse_information(whiten(jac, weights))
     check_compliances(estimate, information_inverse, sigma, params, robot.compliance_rad_per_Nm,
                       source, accept_residuals)
+    return _result(params, estimate, residuals, weighted, sigma**2 * information_inverse, noise,
+                   frame, (iterations, conditioning, method, time.perf_counter() - start))
+
+
+def _result(params, estimate, residuals, weighted, covariance, noise, frame, run):
+    """The result of a fit: its residuals (m, 3) [mm] and whitened ones, the covariance, and
+    ``run`` = (iterations, conditioning, method, time [s])."""
+    iterations, conditioning, method, time_s = run
     ssr, dof = float(np.sum(residuals**2)), residuals.size - len(params)
+    sigma = criterion_sigma_mm(noise)
     return IdentificationResult(
-        parameters=params, estimate=estimate, covariance=sigma**2 * information_inverse,
-        sigma_mm=sigma, sigma_hat_mm=float(np.sqrt(ssr / dof)) if dof > 0 else float("nan"),
+        parameters=params, estimate=estimate, covariance=covariance,
+        sigma_mm=noise.sigma_mm if noise.isotropic else float("nan"),
+        sigma_hat_mm=float(np.sqrt(ssr / dof)) if dof > 0 else float("nan"),
         residuals_mm=residuals, rms_mm=float(np.sqrt(ssr / residuals.size)),
-        iterations=iterations, converged=True, time_s=time.perf_counter() - start,
-        conditioning=conditioning, method=method,
+        iterations=iterations, converged=True, time_s=time_s, conditioning=conditioning,
+        method=method, noise=describe(noise), frame=frame,
+        chi2_per_dof=float(np.sum(weighted**2)) / sigma**2 / dof if dof > 0 and sigma > 0
+        else float("nan"),
     )
 
 
-def _model_of(params: ParameterSet, robot: RobotModel, model: EstimatorModel | None):
-    """The caller's model, checked to identify ``params``, or the robot file's nominal one."""
+def _model_of(params: ParameterSet, robot: RobotModel, model: EstimatorModel | None,
+              frame: MeasurementFrame):
+    """The caller's model, checked to identify ``params`` in ``frame``, or the robot file's
+    nominal one in ``frame``."""
     if model is None:
-        return EstimatorModel.nominal(params, robot)
+        return EstimatorModel.nominal(params, robot, frame=frame)
     if model.parameters != params:
         raise InputError(f"the model identifies {model.parameters.names}, not {params.names}")
+    if model.frame.name != frame.name:
+        raise InputError(f"the model predicts in the {model.frame.name} frame, but the "
+                         f"measurements are in the {frame.name} frame")
     return model
 
 
-def _fit(model, experiments, measured, nominal, method, xtol, max_iterations, conditioning):
+def _fit(model, experiments, measured, nominal, method, xtol, max_iterations, conditioning,
+         weights):
     """The estimate, its iterations, residuals (m, 3) [mm] and the Jacobian of the covariance.
 
-    ``nominal`` is the model's prediction and Jacobian at X = 0, the linear method's one step.
+    ``nominal`` is the model's prediction and Jacobian at X = 0, the linear method's one step;
+    ``weights`` the measurements' W (m, 3, 3), or None.
     """
     if method == "linear":
         nominal_pred, nominal_b = nominal
-        dx, _, _ = scaled_least_squares_step(nominal_b[None], (measured - nominal_pred)[None])
+        dx, _, _ = scaled_least_squares_step(whiten(nominal_b, weights)[None],
+                                             whiten(measured - nominal_pred, weights)[None])
         residuals = measured - model.predict_mm(dx[0], experiments.q_rad, experiments.wrench)
         return dx[0], 1, residuals, nominal_b
-    core = gauss_newton(model, experiments, measured[None], xtol, max_iterations)
+    core = gauss_newton(model, experiments, measured[None], xtol, max_iterations,
+                        None if weights is None else weights[None])
     if not core.converged[0]:
         raise ConvergenceError(
             f"Gauss–Newton did not converge in {max_iterations} iterations; the plan is "
@@ -252,17 +235,21 @@ def _fit(model, experiments, measured, nominal, method, xtol, max_iterations, co
     return core.estimate[0], int(core.iterations[0]), core.residuals_mm[0], core.jacobian[0]
 
 
-def _parameters_and_sigma(parameters, sigma_mm, robot: RobotModel):
-    """The parameter set on ``robot`` and σ [mm] of a scenario (or its name) or a selection."""
+def _setting(parameters, sigma_mm, robot: RobotModel):
+    """The parameter set on ``robot``, the tracker's error model and the measurements' frame, of
+    a scenario (or its name) or of a bare selection (isotropic σ, the base frame)."""
     if isinstance(parameters, str):
         try:
             parameters = get_scenario(parameters)
         except InputError:
             pass
     if isinstance(parameters, Scenario):
-        sigma = parameters.sigma_mm if sigma_mm is None else sigma_mm
-        return parameters.parameters_for(robot), float(sigma)
-    return robot.parameter_set(parameters), float(DEFAULT_SIGMA_MM if sigma_mm is None else sigma_mm)
+        noise = parameters.noise
+        if sigma_mm is not None:
+            noise = TrackerNoise(float(sigma_mm))
+        return parameters.parameters_for(robot), noise, MeasurementFrame.of(parameters.tracker)
+    sigma = float(DEFAULT_SIGMA_MM if sigma_mm is None else sigma_mm)
+    return robot.parameter_set(parameters), TrackerNoise(sigma), MeasurementFrame.base()
 
 
 def read_measurements(measurements, robot: RobotModel | None = None, allow_extra: bool = False):

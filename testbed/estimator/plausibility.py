@@ -33,6 +33,9 @@ SIGMA_FLOOR_MM = 1e-6  # σ = 0 (noise-free data) is checked against rounding-le
 UNIT_FACTORS = {"metres": 1e-3, "centimetres": 0.1, "inches": 1 / 25.4, "micrometres": 1e3}
 UNIT_TOLERANCE = 1.5  # a scale within this factor of a unit's factor is taken as that unit
 FRAME_OFFSET_MM = 100.0  # median distance from the nominal SMR beyond which it is another frame, [mm]
+# In the tracker's frame: Gauss–Newton converges from registrations 50 mm and 3° off (about 200 mm
+# at the SMR, 3 m away); beyond this the nominal placement is wrong, not rough
+REGISTRATION_OFFSET_MM = 500.0
 ACCEPT_HINT = ("identify anyway with --accept-residuals (Python: accept_residuals=True) to study "
                "an error the model does not contain")
 
@@ -61,16 +64,21 @@ def check_loads_match(experiments: ExperimentSet, parameters: ParameterSet, sour
         )
 
 
-def check_positions(measured_mm: np.ndarray, nominal_mm: np.ndarray, source: str) -> None:
+def check_positions(measured_mm: np.ndarray, nominal_mm: np.ndarray, source: str,
+                    frame: str = "base") -> None:
     """Refuse positions in another unit than mm, or nowhere near where the model puts the SMR.
 
     A robot's deviations move its SMR by millimetres (at most about 12 mm over the scenarios'
     truths, gravity on, at the rated load); positions a median ``FRAME_OFFSET_MM`` away are of
-    another frame, robot or tool, and Gauss–Newton would fail on them with a vaguer message.
+    another frame, robot or tool, and Gauss–Newton would fail on them with a vaguer message. In
+    the tracker's frame a rough registration adds its own error (a few degrees at a few metres):
+    there the bound is ``REGISTRATION_OFFSET_MM``, and the distances from the base are taken from
+    the base's nominal place in that frame, which the unit test does not need.
 
     Args:
         measured_mm: Measured SMR positions, shape (m, 3), supposedly in [mm].
         nominal_mm: The nominal model's SMR positions at the same experiments, shape (m, 3), [mm].
+        frame: ``"base"`` or ``"tracker"``, the frame both are in.
 
     Raises:
         InputError: naming the unit the positions seem to be in and the factor that fixes them,
@@ -87,16 +95,26 @@ def check_positions(measured_mm: np.ndarray, nominal_mm: np.ndarray, source: str
                 f"{1 / factor:g}"
             )
     offset = float(np.median(np.linalg.norm(measured_mm - nominal_mm, axis=1)))
-    if offset > FRAME_OFFSET_MM:
+    if frame == "tracker" and offset > REGISTRATION_OFFSET_MM:
+        raise InputError(
+            f"{source}: the measured positions lie a median {offset:.4g} mm from where the nominal "
+            f"model and the tracker's nominal placement put the SMR: check the scenario's "
+            f"[tracker] position_mm and rotation_deg (where the tracker stands, within about "
+            f"{REGISTRATION_OFFSET_MM:g} mm at the SMR), that the file is in mm, and that it "
+            f"is this robot and tool"
+        )
+    if frame == "base" and offset > FRAME_OFFSET_MM:
         raise InputError(
             f"{source}: the measured positions lie a median {offset:.4g} mm from where the nominal "
             f"model puts the SMR, where a robot's deviations move it by millimetres: give them in "
-            f"the robot's base frame (not the tracker's), in mm, for this robot and tool"
+            f"the robot's base frame (or mark the file's frame column 'tracker' and use a scenario "
+            f"whose [tracker] frame is 'tracker'), in mm, for this robot and tool"
         )
 
 
 def check_residuals(residuals_mm: np.ndarray, experiments: ExperimentSet, p: int,
-                    sigma_mm: float, source: str, accept: bool = False) -> None:
+                    sigma_mm: float, source: str, accept: bool = False,
+                    weighted: bool = False) -> None:
     """Refuse (or, accepted, warn about) residuals the tracker's noise cannot explain.
 
     Args:
@@ -106,6 +124,8 @@ def check_residuals(residuals_mm: np.ndarray, experiments: ExperimentSet, p: int
         sigma_mm: The tracker's stated noise per coordinate, in [mm].
         source: The measurements' name in messages.
         accept: Warn instead of raising.
+        weighted: The residuals are whitened, Wᵢ rᵢ with Wᵢ = Σᵢ^(-1/2), and σ = 1
+            (:mod:`~testbed.estimator.weighting`): each is then N(0, 1) under the error model.
 
     Raises:
         PlausibilityError: Σ‖rᵢ‖²/σ² above the 1 − ``FALSE_ALARM`` quantile of χ²(3m − p); the
@@ -122,9 +142,12 @@ def check_residuals(residuals_mm: np.ndarray, experiments: ExperimentSet, p: int
     sigma_hat = np.sqrt(ssr / dof)
     causes = _likely_causes(residuals_mm, experiments,
                             sigma_hat / sigma_mm if sigma_mm > 0 else np.inf)
+    found = (f"the residuals weighted by the tracker's covariances have an RMS of "
+             f"{sigma_hat:.4g} against 1 " if weighted else
+             f"sigma-hat = {sigma_hat:.4g} mm per coordinate against the stated sigma = "
+             f"{sigma_mm:g} mm ")
     message = (
-        f"{source}: the residuals cannot come from the tracker's noise: sigma-hat = "
-        f"{sigma_hat:.4g} mm per coordinate against the stated sigma = {sigma_mm:g} mm "
+        f"{source}: the residuals cannot come from the tracker's noise: {found}"
         f"(sum of squared residuals / sigma^2 = {statistic:.4g} on {dof} degrees of freedom, "
         f"above {threshold:.4g}, which chi-squared exceeds with probability {FALSE_ALARM:g}). "
         f"Likely: {'; or '.join(causes)}"

@@ -6,6 +6,9 @@ A plan is ``q`` (..., m, n) [rad] (n joints; [m] for a slide) and load magnitude
 matrices are B(q, F) = [J(q), F A(q, u)] with u the unit downward force: A is linear in the wrench,
 so dB/dF = [0, A(q, u)], and dB/dq = [dJ/dq, F dA(q, u)/dq]. The gradient is the chain rule of
 ``criteria.rho0.rho0_squared_gradient`` (dρ0²/dB) with ``observation.observation_matrix_derivative``.
+With a range-dependent tracker model the matrices are whitened, W B with W = Σ^(-1/2) at the beam
+from the tracker head's nominal place to the nominal SMR (:mod:`testbed.estimator.weighting`), and
+the gradient carries W's own change with the pose: d(WB)/dq = W dB/dq + (dW/dp v) B.
 
 For the search, the nonlinear work-cell constraints (C3 tool tilt, C4 SMR height, radius and box)
 enter as a smooth quadratic penalty on their normalised violation, with its own analytic gradient;
@@ -23,6 +26,7 @@ from testbed.criteria.rho0 import rho0_squared_gradient
 from testbed.estimator.geometric_jacobian import point_jacobian
 from testbed.estimator.information import information_condition_number
 from testbed.estimator.observation import observation_matrix, observation_matrix_derivative
+from testbed.estimator.weighting import criterion_sigma_mm, whiten, whitening_at
 from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
 from testbed.robot.wrench import Wrench
 
@@ -39,7 +43,9 @@ class Objective:
         self.problem = problem
         self.chain = problem.chain
         self.parameters = problem.parameters
-        self.sigma_mm = problem.scenario.sigma_mm
+        self.noise = problem.scenario.noise
+        self.sigma_mm = criterion_sigma_mm(self.noise)  # σ, or 1 for whitened matrices
+        self.head_mm = problem.scenario.tracker.head_mm
         self.compliance_columns = self.parameters.mask("compliance")
         self.loaded = problem.loaded
         self._unit = Wrench(LOAD_DIRECTION, np.zeros(3)) if self.loaded else None
@@ -58,7 +64,7 @@ class Objective:
         q = np.asarray(q_rad, dtype=float)
         pose = self.chain.forward(q)
         b = observation_matrix(pose, self._wrench(q.shape[:-1]), self.parameters)
-        return self._scale_loads(b, force_N)
+        return whiten(self._scale_loads(b, force_N), self._weights(pose))
 
     def values(self, q_rad: np.ndarray, force_N: np.ndarray | None = None) -> np.ndarray:
         """Criterion values (to minimise) of plans (..., m, n), shape (...); ρ0 in [mm]."""
@@ -114,6 +120,17 @@ class Objective:
 
     # -- internals -----------------------------------------------------------------------------
 
+    def _weights(self, pose) -> np.ndarray | None:
+        """W = Σ^(-1/2) at the nominal SMR of each pose (None for the isotropic model)."""
+        return whitening_at(self.noise, pose.point("smr") - self.head_mm)
+
+    def _whitened_derivative(self, pose, b, db):
+        """d(W B)/dq = W dB/dq + (dW/dp · v) B, shape (N, n, 3, p), with W at the SMR."""
+        beam = pose.point("smr") - self.head_mm
+        v, _ = point_jacobian(pose, "smr")
+        dw_dq = np.einsum("nabk,njk->njab", self.noise.whitening_derivative(beam), v)
+        return self.noise.whitening(beam)[:, None] @ db + dw_dq @ b[:, None]
+
     def _wrench(self, batch):
         if not self.loaded:
             return None
@@ -162,6 +179,10 @@ class Objective:
         b = self._scale_loads(b_unit, flat_f)
         if self.loaded:
             db = self._scale_loads(db, flat_f[:, None])
+        weights = self._weights(pose)
+        if weights is not None:
+            db = self._whitened_derivative(pose, b, db)
+            b, b_unit = whiten(b, weights), whiten(b_unit, weights)
         p = b.shape[-1]
         value, d_plan, _ = rho0_squared_gradient(
             b.reshape(n, m, 3, p), self.test_b, self.sigma_mm

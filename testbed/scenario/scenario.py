@@ -182,18 +182,26 @@ class Scenario:
         geometric, compliances, frames = intent_of(intent)
         return identifiable_set(robot, geometric, compliances, self.max_force_N_for(robot), frames)
 
-    def merges_for(self, robot: RobotModel) -> tuple[str, ...]:
-        """What merged when the identified set was reduced (``"base.z_mm merges into d1"``), and
-        the combinations the kept parameters stand for (``"d1 = d1 + base.z_mm"``); empty for a
-        set identified as given."""
+    def reduction_for(self, robot: RobotModel):
+        """How the identified set was reduced to the minimal one
+        (:class:`testbed.estimator.minimal_set.MinimalSet`: the merges, the combinations), or
+        None for a set identified as given."""
         from testbed.estimator.minimal_set import candidates, minimal_of
 
         own, intent = read_selection("[scenario] parameters", self.parameters, robot)
         if own is not None and not self.minimal_set:
-            return ()
+            return None
         if own is None:
             own = robot.parameter_set(candidates(*intent_of(intent)))
-        reduced = minimal_of(robot, own, self.max_force_N_for(robot))
+        return minimal_of(robot, own, self.max_force_N_for(robot))
+
+    def merges_for(self, robot: RobotModel) -> tuple[str, ...]:
+        """What merged when the identified set was reduced (``"base.z_mm merges into d1"``), and
+        what the kept parameters stand for (``"d1' = d1 + base.z_mm"``); empty for a set
+        identified as given."""
+        reduced = self.reduction_for(robot)
+        if reduced is None:
+            return ()
         return reduced.merges + tuple(f"{name}' = {combination}"
                                       for name, combination in reduced.combinations.items())
 

@@ -45,6 +45,13 @@ def xyz_rotation(angles_rad) -> np.ndarray:
     return out
 
 
+def xyz_angles(rotation) -> np.ndarray:
+    """The angles (a, b, c) of R = Rx(a) Ry(b) Rz(c), shape (3,), in [rad] (|b| < 90°)."""
+    r = np.asarray(rotation, dtype=float)
+    return np.array([np.arctan2(-r[1, 2], r[2, 2]), np.arcsin(np.clip(r[0, 2], -1.0, 1.0)),
+                     np.arctan2(-r[0, 1], r[0, 0])])
+
+
 @dataclass(frozen=True)
 class TrackerSpec:
     """The tracker of a scenario (``[tracker]`` in TOML; docs/cell.md).

@@ -10,7 +10,12 @@ a campaign can be reproduced and audited; for the KR 270::
      "deviation": {"d1_mm": ..., ..., "d6_mm": ..., "theta1_rad": ..., ..., "theta6_rad": ...},
      "compliances_rad_per_Nm": {"k1": ..., ..., "k6": ...},
      "gravity": false,
-     "metadata": {...}}
+     "metadata": {...},
+     "tracker": {"position_mm": [...], "rotation": [[...], [...], [...]]}}
+
+``tracker``, where the cell's tracker really stands, is present only when the truth misplaced it
+(docs/cell.md: the registration error); the SMR's true centre is in the deviation
+(``smr.x_mm`` …).
 
 The deviation lists the parameters the model file names (or all of ``geometric`` for a file that
 names none: ``"j2.x_mm"``, ``"j2.rot_y_rad"``, ``"j2.offset_rad"``, ``"smr.x_mm"`` …), and any
@@ -35,10 +40,12 @@ from testbed.errors import InputError, ParameterError, did_you_mean
 from testbed.robot.parameters import Deviation, ParameterSpace, ParameterSpec
 from testbed.robot.robot_model import RobotModel, load_robot
 from testbed.scenario import TruthSpec
+from testbed.scenario.tracker import TrackerSpec
+from testbed.truth.laser_tracker import TrackerPlacement
 from testbed.truth.statics import check_compliances
 
 FORMAT = "testbed-truth-1"
-_KEYS = ("format", "deviation", "compliances_rad_per_Nm", "gravity", "metadata")
+_KEYS = ("format", "deviation", "compliances_rad_per_Nm", "gravity", "metadata", "tracker")
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,12 +61,15 @@ class TrueRobot:
         gravity: Whether the links weigh. Off in the seed (external loads only); on, the truth sags
             under its own (estimated) masses, an effect the estimator's model does not contain.
         metadata: Free-form provenance (scenario, seed), written to and read from the JSON file.
+        tracker: Where the cell's tracker really stands (None: at its nominal placement). Not the
+            robot, but drawn with it: the registration error is part of the simulated truth.
     """
 
     deviation: Deviation
     compliances_rad_per_Nm: np.ndarray
     gravity: bool = False
     metadata: dict = field(default_factory=dict, compare=False)
+    tracker: TrackerPlacement | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.deviation, Deviation) or self.deviation.values.ndim != 1:
@@ -96,15 +106,20 @@ class TrueRobot:
 
     @classmethod
     def draw(cls, rng: np.random.Generator, truth_spec: TruthSpec,
-             robot: RobotModel | None = None) -> TrueRobot:
+             robot: RobotModel | None = None, tracker: TrackerSpec | None = None) -> TrueRobot:
         """Draw a robot as a scenario's ``truth`` describes it.
 
         Args:
             rng: The campaign's truth stream (the tracker noise comes from another one).
-            truth_spec: Which parameters deviate and by how much, the compliances, gravity.
+            truth_spec: Which parameters deviate and by how much, the compliances, gravity, and
+                the errors of the SMR's centre and of the tracker's registration.
             robot: The robot description (default: the KR 270); its compliances are taken when
                 the spec gives none.
+            tracker: The scenario's tracker (its nominal placement), needed when the truth
+                misplaces it.
 
+        The deviating parameters are drawn first, then the SMR's error, then the tracker's
+        placement, each only when asked for, so a scenario without them draws what it always did.
         The spec checked itself when it was built (:class:`~testbed.scenario.TruthSpec`).
         """
         robot = robot or load_robot()
@@ -119,12 +134,22 @@ class TrueRobot:
             lengths = np.array([unit == "mm" for unit in deviating.units])
             std = np.where(lengths, truth_spec.length_std_mm, truth_spec.offset_std_rad)
             drawn = dict(zip(deviating.names, std * rng.standard_normal(len(deviating)), strict=True))
+        if truth_spec.smr_std_mm > 0:
+            for name, error in zip(robot.parameters.named_sets["smr"],
+                                   truth_spec.smr_std_mm * rng.standard_normal(3), strict=True):
+                drawn[name] = drawn.get(name, 0.0) + float(error)
+        placement = None
+        if truth_spec.misplaces_tracker:
+            if tracker is None:
+                raise InputError("the truth misplaces the tracker: give the scenario's tracker "
+                                 "(its nominal placement) to TrueRobot.draw")
+            placement = TrackerPlacement.draw(rng, tracker, truth_spec)
         params = _truth_parameters(robot.parameters, list(drawn))
         compliances = truth_spec.compliances_rad_per_Nm
         if compliances is None:
             compliances = robot.compliance_rad_per_Nm
         return cls(Deviation(params, params.values(drawn)), np.asarray(compliances, dtype=float),
-                   truth_spec.gravity)
+                   truth_spec.gravity, tracker=placement)
 
     def to_dict(self) -> dict:
         deviation = {_file_key(spec): float(value)
@@ -138,7 +163,7 @@ class TrueRobot:
             "compliances_rad_per_Nm": compliances,
             "gravity": self.gravity,
             "metadata": dict(self.metadata),
-        }
+        } | ({} if self.tracker is None else {"tracker": self.tracker.to_dict()})
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "truth", robot: RobotModel | None = None):
@@ -173,10 +198,13 @@ class TrueRobot:
         metadata = data.get("metadata", {})
         if not isinstance(metadata, dict):
             raise InputError(f"{source}: 'metadata' must be an object, got {metadata!r}")
+        tracker = None
+        if "tracker" in data:
+            tracker = TrackerPlacement.from_dict(data["tracker"], source)
         try:
             return cls(Deviation.from_dict(deviation, space),
                        np.array([compliances[s.name] for s in _compliance_specs(space)]),
-                       gravity, metadata)
+                       gravity, metadata, tracker)
         except (ParameterError, InputError) as exc:
             raise InputError(f"{source}: {exc}") from None
 

@@ -8,6 +8,14 @@ test pose (under the scenario's test wrench w0) are simulated once, in MuJoCo. O
 3. predicts the SMR at the test pose under w0 with the compensated model, and records the error
    against the truth there.
 
+In a real cell (``[tracker] frame = "tracker"``) the tracker reports in its own frame and the
+estimator identifies the base frame's placement with the robot: the error that counts is then the
+compensated model's SMR at the test pose against the truth's, both as the tracker sees them (the
+robot's accuracy in its base frame located by the identified registration, which is where a user
+of the calibration sends it), written along the base frame's axes. The merged combinations (the
+base's z with d1 and the like, docs/cell.md) are then exactly what the error needs, where a
+comparison in the true base frame would charge the calibration with what no measurement can see.
+
 The empirical ρ0 is the root mean square of that error's length over the N trials. Trial i draws its
 noise from ``np.random.SeedSequence(seed).spawn(N)[i]`` (built directly from its spawn key, so any
 subset of trials, in any order or chunking, gives the same numbers): a campaign can run the trials
@@ -32,9 +40,11 @@ from scipy import stats
 
 from testbed.criteria.rho0 import rho0_mm
 from testbed.errors import ConvergenceError, InputError
-from testbed.estimator.identification import XTOL, gauss_newton
+from testbed.estimator.gauss_newton import XTOL, gauss_newton
 from testbed.estimator.information import MAX_CONDITION, check_identifiability
+from testbed.estimator.measurement_frame import MeasurementFrame
 from testbed.estimator.nonlinear_model import EstimatorModel
+from testbed.estimator.weighting import criterion_sigma_mm, whiten, whitening_at
 from testbed.experiment_set import ExperimentSet
 from testbed.robot.robot_model import RobotModel, load_robot
 from testbed.robot.wrench import Wrench
@@ -122,7 +132,9 @@ class MonteCarloValidation:
             experiments: The plan.
             scenario: Its scenario (parameters, test pose and wrench), or the scenario's name.
             simulated_robot: The truth, anything with ``smr_positions_mm(experiments)``.
-            tracker: Anything with ``sigma_mm`` and ``observe(true_positions_mm, rng)``.
+            tracker: Anything with ``sigma_mm``, ``noise`` (its error model),
+                ``observe(true_positions_mm, rng)`` and ``in_own_frame(positions_mm)``
+                (a :class:`~testbed.truth.laser_tracker.LaserTracker`).
             seed: Root of the trials' noise streams.
             robot: The nominal robot description (default: the KR 270).
             max_condition: Largest accepted conditioning of the plan.
@@ -133,17 +145,21 @@ class MonteCarloValidation:
         if isinstance(scenario, str):
             scenario = get_scenario(scenario)
         robot = robot or load_robot()
-        model = EstimatorModel.nominal(scenario.parameters_for(robot), robot)
+        frame = MeasurementFrame.of(scenario.tracker)
+        model = EstimatorModel.nominal(scenario.parameters_for(robot), robot, frame=frame)
         test_wrench = scenario.test_wrench_for(robot)
         test = ExperimentSet(scenario.test_pose_rad_for(robot)[None], Wrench(
             test_wrench.force_N[None], test_wrench.moment_Nm[None]))
         zero = np.zeros(len(model.parameters))
-        _, plan_b = model.predict_with_jacobian(zero, experiments.q_rad, experiments.wrench)
+        nominal_plan, plan_b = model.predict_with_jacobian(zero, experiments.q_rad,
+                                                           experiments.wrench)
         nominal_test, test_b = model.predict_with_jacobian(zero, test.q_rad, test.wrench)
-        conditioning = check_identifiability(plan_b, model.parameters, max_condition)
-        predicted = float(rho0_mm(plan_b, test_b, tracker.sigma_mm))
+        weighted_b = whiten(plan_b, whitening_at(tracker.noise, frame.beam_mm(nominal_plan)))
+        conditioning = check_identifiability(weighted_b, model.parameters, max_condition)
+        predicted = float(rho0_mm(weighted_b, test_b, criterion_sigma_mm(tracker.noise)))
         truth_plan = np.asarray(simulated_robot.smr_positions_mm(experiments), dtype=float)
-        truth_test = np.asarray(simulated_robot.smr_positions_mm(test), dtype=float)[0]
+        truth_test = tracker.in_own_frame(
+            np.asarray(simulated_robot.smr_positions_mm(test), dtype=float)[0])
         if not isinstance(seed, np.random.SeedSequence):
             seed = np.random.SeedSequence(seed)
         return cls(scenario, model, experiments, test, tracker, seed, truth_plan, truth_test,
@@ -166,7 +182,8 @@ class MonteCarloValidation:
             raise InputError("trial indices must be a non-empty list of non-negative integers")
         measured = np.stack([self.tracker.observe(self.truth_plan_mm, self.trial_rng(i))
                              for i in indices])
-        core = gauss_newton(self.model, self.experiments, measured, self.xtol)
+        weights = whitening_at(self.tracker.noise, self.model.frame.beam_mm(measured))
+        core = gauss_newton(self.model, self.experiments, measured, self.xtol, weights=weights)
         if not np.all(core.converged):
             failed = indices[~core.converged]
             raise ConvergenceError(
@@ -177,6 +194,8 @@ class MonteCarloValidation:
         predicted = self.model.predict_mm(core.estimate[:, None, :], self.test.q_rad,
                                           self.test.wrench)[:, 0]
         err = predicted - self.truth_test_mm
+        if not self.model.frame.is_base:  # the tracker frame's error along the base frame's axes
+            err = err @ self.model.frame.rotation.T
         frame = pd.DataFrame({"trial": indices})
         for column, values in zip(ERROR_COLUMNS, err.T, strict=True):
             frame[column] = values
@@ -215,7 +234,11 @@ def check_validation_sigma(sigma_mm: float) -> None:
     Raises:
         InputError: naming σ and what to give instead.
     """
-    if not (np.isfinite(sigma_mm) and sigma_mm > 0):
+    if not np.isfinite(sigma_mm) or sigma_mm < 0:
+        raise InputError(f"tracker sigma_mm must be finite and >= 0 [mm], got {sigma_mm}: a "
+                         f"Monte-Carlo validation needs sigma > 0 and finite; give your "
+                         f"tracker's sigma (e.g. 0.03 mm)")
+    if sigma_mm == 0:
         raise InputError(
             f"a Monte-Carlo validation needs the tracker's noise sigma > 0 and finite, got "
             f"{sigma_mm} mm: with sigma = 0 every trial identifies the truth exactly and the "
