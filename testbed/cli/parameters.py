@@ -68,6 +68,11 @@ def main(argv: list[str] | None = None) -> int:
     identified = scenario.parameters_for(robot)
     print(f"\nscenario '{scenario.name}' identifies on this robot ({len(identified)}): "
           f"{' '.join(identified.names)}")
+    merges = scenario.merges_for(robot)
+    if merges:
+        print(f"  the minimal set of its candidates {scenario.parameters}:")
+        for line in merges:
+            print(f"    {line}")
     return 0 if result.clear_gap else 1
 
 
