@@ -7,10 +7,12 @@ import html
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from testbed.atomic import write_text
 from testbed.campaign import figures
+from testbed.robot.parameter_names import FRAME_NAMES
 
 
 @dataclass(frozen=True)
@@ -114,6 +116,14 @@ def _sections(inputs: ReportInputs):
             "One identification from this campaign's measurements against the simulated truth "
             "(which the estimator never saw), with ±2σ of eq. 11."
         ), inputs.identified, ("figures/parameters.png", images["parameters"])
+        registration = registration_table(inputs.identified, s.get("merges", []))
+        if registration is not None:
+            yield "Registration", (
+                "The robot base frame's placement in the tracker's nominal view (docs/cell.md), "
+                "identified with the robot against where the simulated tracker really stood. A "
+                "component that merged into a robot parameter is not seen on its own: its truth "
+                "is in that parameter's (the table above compares the combinations)."
+            ), registration, None
         if "convergence" in images:
             yield "Planner convergence", None, None, ("figures/convergence.png", images["convergence"])
         crit = pd.DataFrame({"criterion": list(inputs.criteria), "value": list(inputs.criteria.values())})
@@ -127,6 +137,25 @@ def _sections(inputs: ReportInputs):
         yield "Timing", None, timing, None
 
     return build
+
+
+def registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:
+    """The six base-frame components found against the truth (rotations in [deg]), or None when
+    the campaign identified none of them."""
+    rows = []
+    for name in FRAME_NAMES:
+        merged = [line for line in merges if line.startswith(f"{name} merges into")]
+        found = identified[identified["parameter"] == name]
+        if found.empty:
+            rows.append((name, merged[0] if merged else "not identified", "", "", ""))
+            continue
+        scale = 1.0 if name.endswith("_mm") else float(np.rad2deg(1.0))
+        estimate, std, truth = (float(found[c].iloc[0]) * scale for c in ("estimate", "std", "truth"))
+        rows.append((name, f"{estimate:.4f} ± {2 * std:.4f}", f"{truth:.4f}",
+                     f"{estimate - truth:+.4f}", "mm" if scale == 1.0 else "deg"))
+    if all(name not in set(identified["parameter"]) for name in FRAME_NAMES):
+        return None
+    return pd.DataFrame(rows, columns=["component", "found (±2σ)", "truth", "found − truth", "unit"])
 
 
 def _compact(png: bytes) -> tuple[str, bytes]:

@@ -11,7 +11,7 @@ import pandas as pd
 import testbed
 from testbed.campaign.config import CampaignConfig
 from testbed.campaign.folder import CampaignFolder
-from testbed.robot.robot_model import KR270_MJCF, model_label
+from testbed.robot.robot_model import KR270_MJCF, load_robot, model_label
 from testbed.table_io import read_csv
 
 
@@ -25,6 +25,7 @@ def campaign_summary(config: CampaignConfig, folder: CampaignFolder, validation,
         record: The stage records (``campaign.json``).
     """
     from testbed.criteria.registry import CRITERIA
+    from testbed.estimator.weighting import describe
     from testbed.validation.monte_carlo import rms_confidence_interval
 
     trials = read_csv(folder.trials)
@@ -32,9 +33,7 @@ def campaign_summary(config: CampaignConfig, folder: CampaignFolder, validation,
     estimate = np.asarray(record["stages"]["identify"]["estimate"])
     after = validation.model.predict_mm(estimate, validation.test.q_rad, validation.test.wrench)
     plan_meta = json.loads(folder.plan_json.read_text(encoding="utf-8"))
-    zero = np.zeros(len(validation.model.parameters))
-    _, plan_b = validation.model.predict_with_jacobian(zero, validation.experiments.q_rad,
-                                                       validation.experiments.wrench)
+    plan_b = validation.weighted_plan_b  # weighted by the tracker's covariances, as ρ0 is
     classical = {name: float(fn(plan_b)) for name, (fn, _) in CRITERIA.items() if name != "rho0"}
     predicted = validation.predicted_rho0_mm
     summary = {
@@ -48,6 +47,9 @@ def campaign_summary(config: CampaignConfig, folder: CampaignFolder, validation,
         "seed": config.run.seed,
         "trials": int(len(trials)),
         "sigma_mm": config.scenario.sigma_mm,
+        "tracker": describe(validation.tracker.noise),
+        "frame": validation.model.frame.name,
+        "merges": list(config.scenario.merges_for(load_robot(config.robot.path))),
         "rho0_predicted_mm": predicted,
         "rho0_empirical_mm": empirical,
         "rho0_ci95_mm": [low, high],

@@ -121,6 +121,7 @@ class MonteCarloValidation:
     uncalibrated_error_mm: float
     conditioning: float
     xtol: float = XTOL
+    weighted_plan_b: np.ndarray | None = None  # W B of the plan at nominal (B for isotropic noise)
 
     @classmethod
     def prepare(cls, experiments: ExperimentSet, scenario: Scenario | str, simulated_robot,
@@ -163,7 +164,8 @@ class MonteCarloValidation:
         if not isinstance(seed, np.random.SeedSequence):
             seed = np.random.SeedSequence(seed)
         return cls(scenario, model, experiments, test, tracker, seed, truth_plan, truth_test,
-                   predicted, float(np.linalg.norm(nominal_test[0] - truth_test)), conditioning)
+                   predicted, float(np.linalg.norm(nominal_test[0] - truth_test)), conditioning,
+                   weighted_plan_b=weighted_b)
 
     def trial_rng(self, index: int) -> np.random.Generator:
         """The noise stream of trial ``index``: ``SeedSequence(seed).spawn(N)[index]`` for any N."""
