@@ -12,7 +12,8 @@ The model is the nominal MJCF edited through ``mujoco.MjSpec``:
   joint exactly at its command;
 - gravity off unless the truth asks for it (Wu et al. model external loads only). With gravity on,
   every measurement includes the sag of the links under their own (estimated) masses, at zero load
-  too: an unmodelled effect for an estimator whose model has no gravity;
+  too: an unmodelled effect for an estimator whose model has no gravity; with gravity, optionally
+  the calibration tool's mass and the A2 weight compensator (:mod:`testbed.truth.gravity_loads`);
 - joint limits, contacts and the servos' force ranges off. The joint limits bound the *commands*
   (checked on input); a deflected arm may sit a hair beyond one. The collision geoms are for checking
   poses against a cell: adjacent links overlap in them by design, and a measurement involves no
@@ -33,6 +34,7 @@ from testbed.errors import InputError
 from testbed.experiment_set import ExperimentSet
 from testbed.robot.perturbation import perturb_spec
 from testbed.robot.robot_model import RobotModel, load_robot
+from testbed.truth.gravity_loads import GravityLoads, add_gravity_loads
 from testbed.truth.settle import PhysicsSettle
 from testbed.truth.statics import Equilibrium, StaticSolver
 from testbed.truth.true_robot import TrueRobot
@@ -44,6 +46,8 @@ class SimulatedRobot:
     Args:
         truth: The robot to simulate.
         robot: The nominal description (default: the KR 270).
+        gravity_loads: The tool's mass and the compensator, for a truth with gravity (default:
+            none, the file's masses alone).
 
     Attributes:
         truth: The simulated robot's parameters.
@@ -51,7 +55,8 @@ class SimulatedRobot:
         model: Its compiled ``MjModel``.
     """
 
-    def __init__(self, truth: TrueRobot, robot: RobotModel | None = None):
+    def __init__(self, truth: TrueRobot, robot: RobotModel | None = None,
+                 gravity_loads: GravityLoads | None = None):
         self.truth = truth
         self.robot = robot or load_robot()
         if truth.deviation.parameters.space != self.robot.parameters:
@@ -59,7 +64,7 @@ class SimulatedRobot:
                 f"the true robot deviates from {truth.deviation.parameters.space.source}, not from "
                 f"{self.robot.mjcf_path}; draw it for the robot it simulates"
             )
-        self.model = build_model(truth, self.robot)
+        self.model = build_model(truth, self.robot, gravity_loads)
         self._statics = StaticSolver(self.model, truth.compliances_rad_per_Nm)
         self._settle: PhysicsSettle | None = None
 
@@ -97,11 +102,17 @@ class SimulatedRobot:
         return self.equilibrium(experiments, "settle").smr_mm
 
 
-def build_model(truth: TrueRobot, robot: RobotModel) -> mujoco.MjModel:
+def build_model(truth: TrueRobot, robot: RobotModel,
+                gravity_loads: GravityLoads | None = None) -> mujoco.MjModel:
     """Compile the MuJoCo model of one true robot from the robot's nominal MJCF."""
     spec = perturb_spec(robot.spec(), truth.deviation, robot)
     if not truth.gravity:
+        if gravity_loads is not None:
+            raise InputError("a tool mass and a weight compensator act only under gravity; "
+                             "simulate a true robot with gravity = true, or pass no gravity_loads")
         spec.option.gravity = np.zeros(3)
+    else:
+        add_gravity_loads(spec, gravity_loads or GravityLoads(), robot)
     spec.option.disableflags |= (
         mujoco.mjtDisableBit.mjDSBL_LIMIT | mujoco.mjtDisableBit.mjDSBL_CONTACT
     )

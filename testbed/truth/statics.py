@@ -4,15 +4,17 @@ The arm is held by its position servos, the virtual-joint springs: joint j exert
 ``kp_j (u_j - q_j)`` with ``kp_j = 1 / k_j``, where u is the commanded angle (the actuator's ``ctrl``)
 and q the MuJoCo joint coordinate ``qpos``. A wrench w = (F, M) on the SMR point adds the joint
 torques ``τ(q) = J(q)ᵀ w`` (J the site Jacobian, from ``mj_jacSite``) and, when the model's gravity
-is on, the links' weight ``-qfrc_bias`` at zero velocity (from ``mj_rne``). Equilibrium is
+is on, the links' weight ``-qfrc_bias`` at zero velocity (from ``mj_rne``), and the model's joint
+springs ``qfrc_spring`` (from ``mj_passive``: the weight compensator of
+:mod:`testbed.truth.gravity_loads`). Equilibrium is
 
-    g(q) = q - u - k ∘ (τ(q) + τ_gravity(q)) = 0,
+    g(q) = q - u - k ∘ (τ(q) + τ_gravity(q) + τ_spring(q)) = 0,
 
 written with the compliances rather than the stiffnesses so that a rigid joint (k_j = 0) is held
 exactly at its command. Newton's method solves it with the Jacobian ``I - diag(k) ∂τ/∂q`` of the
 external load, formed once at the commanded pose (a chord method): its contraction rate is of the
-order of ``k ‖∂²τ/∂q²‖ ‖Δq‖`` for the load and ``k ‖∂τ_gravity/∂q‖`` for gravity, 1e-3 or less for
-the KR 270, so that three to five iterations reach the tolerance.
+order of ``k ‖∂²τ/∂q²‖ ‖Δq‖`` for the load, ``k ‖∂τ_gravity/∂q‖`` for gravity and ``k c`` for a
+spring of rate c, 1e-3 or less for the KR 270, so that three to five iterations reach the tolerance.
 
 ``∂τ/∂q`` follows from the joint axes z_j and the Jacobian columns v_j = z_j × (p - o_j): for a force,
 ``∂τ_j/∂q_k = (z_min × v_max)·F`` with min/max of (j, k) (symmetric, the load's geometric stiffness);
@@ -124,6 +126,7 @@ class StaticSolver:
         self.tolerance_mm = float(tolerance_mm)
         self.max_iterations = int(max_iterations)
         self.gravity = gravity_is_on(model)
+        self.springs = bool(np.any(model.jnt_stiffness) or np.any(model.jnt_stiffnesspoly))
         self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
         if self._site < 0:
             raise InputError(f"the model has no site named '{site}'")
@@ -163,7 +166,7 @@ class StaticSolver:
         q = u.copy()
         qpos[:] = q
         mujoco.mj_kinematics(m, d)
-        if not (self.gravity or np.any(force) or has_moment):
+        if not (self.gravity or self.springs or np.any(force) or has_moment):
             return q, smr.copy(), 0
         step_inverse = None
         for iteration in range(1, self.max_iterations + 1):
@@ -175,6 +178,9 @@ class StaticSolver:
             if self.gravity:
                 mujoco.mj_rne(m, d, 0, self._bias)
                 tau -= self._bias
+            if self.springs:
+                mujoco.mj_passive(m, d)
+                tau += d.qfrc_spring
             if step_inverse is None:
                 step_inverse = np.linalg.inv(self._eye - k[:, None] * self._load_stiffness(w))
             dq = step_inverse @ (u + k * tau - q)

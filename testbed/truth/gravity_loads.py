@@ -1,0 +1,56 @@
+"""What the truth adds under gravity: the calibration tool's mass and the A2 weight compensator.
+
+Both are edits of the simulated robot's ``MjSpec`` (docs/cell.md, "Weight compensator",
+"Calibration tool mass"), so that MuJoCo itself simulates them, in the static solve and in the
+physics settle alike:
+
+- the tool (:class:`~testbed.robot.tool_mass.ToolMass`) replaces the mass and the centre of mass
+  of the file's tool body (its rotational inertia, which moves no static pose, is kept);
+- the compensator (:class:`~testbed.robot.compensator.WeightCompensator`), a linear torsion
+  spring, is MuJoCo's own joint spring: ``stiffness`` = -c and ``springref`` = its neutral angle
+  plus the joint's ``ref``, since MuJoCo's spring acts on ``qpos - springref`` while the
+  compensator acts on the true angle ``qpos - ref`` between the two links
+  (:mod:`testbed.robot.perturbation`). MuJoCo reports it in ``qfrc_spring``.
+
+They act only with gravity on: without it the links weigh nothing, and a compensator sized for
+their weight would push the arm with nothing to balance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from testbed.robot.compensator import WeightCompensator
+from testbed.robot.robot_model import RobotModel
+from testbed.robot.tool_mass import ToolMass, check_tool_body
+
+
+@dataclass(frozen=True)
+class GravityLoads:
+    """The truth's weights beyond the file's links.
+
+    Attributes:
+        tool: The calibration tool's mass, or None for the file's tool body.
+        compensator: The weight compensator, or None for none.
+    """
+
+    tool: ToolMass | None = None
+    compensator: WeightCompensator | None = None
+
+
+def add_gravity_loads(spec: mujoco.MjSpec, loads: GravityLoads, robot: RobotModel) -> None:
+    """Edit a (perturbed) specification of the robot in place to carry the tool and the spring."""
+    if loads.tool is not None:
+        check_tool_body(robot)
+        body = spec.body(robot.tool_body)
+        body.explicitinertial = True
+        body.mass = loads.tool.mass_kg
+        body.ipos = np.asarray(loads.tool.position_mm) / 1000.0
+    if loads.compensator is not None:
+        compensator = loads.compensator
+        joint = spec.joint(robot.joint_names[compensator.joint])
+        joint.stiffness = [-compensator.rate_Nm_per_rad, 0.0, 0.0]
+        joint.springref = compensator.neutral_rad + joint.ref
