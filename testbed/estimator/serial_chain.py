@@ -188,7 +188,7 @@ class SerialChain:
         tool_rotation = rotation @ self.placement_rotation[n]
         angles = None if turns is None else deviation.placement_rotations_rad()
         return ChainPose(self, rotations, origins, axes_world, tool_rotation, tool_origin,
-                         smr_shift, angles)
+                         smr_shift, angles, q)
 
     def _turns(self, deviation: Deviation) -> list[np.ndarray | None]:
         """Rot(u_j, α_j) Rot(v_j, β_j) of each joint's placement (None where both are zero)."""
@@ -221,6 +221,8 @@ class ChainPose:
         tool_origin: Shape (..., 3).
         smr_shift_mm: Shape (..., 3), the deviation's shift of the SMR in the tool frame, or None.
         turn_angles: Shape (..., n, 2), the deviation's placement rotations [rad], or None.
+        joint_values: Shape (..., n), the values the joints turned (slid) by: the commanded ones
+            plus the deviation's zero offsets, in [rad] ([m] for slides); None if not given.
     """
 
     chain: SerialChain
@@ -231,6 +233,7 @@ class ChainPose:
     tool_origin: np.ndarray
     smr_shift_mm: np.ndarray | None = None
     turn_angles: np.ndarray | None = None
+    joint_values: np.ndarray | None = None
 
     def point(self, name: str = "smr") -> np.ndarray:
         """Base-frame position of a named tool point, shape (..., 3), in [mm]."""
