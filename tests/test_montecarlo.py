@@ -17,7 +17,8 @@ from testbed.scenario import get_scenario
 from testbed.truth.laser_tracker import LaserTracker
 from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.truth.true_robot import TrueRobot
-from testbed.validation.monte_carlo import MonteCarloValidation, rms_confidence_interval, validate_plan
+from testbed.validation.monte_carlo import MonteCarloValidation, validate_plan
+from testbed.validation.rms_interval import rms_confidence_interval
 
 PLAN_SEED, TRUTH_SEED, NOISE_SEED = 2026, 7, 11
 

@@ -74,29 +74,7 @@ def _sections(inputs: ReportInputs):
     s = inputs.summary
 
     def build(images, sheet):
-        headline = pd.DataFrame(
-            {
-                "quantity": [
-                    "robot", "ρ0 predicted (Wu et al. eq. 14)", "ρ0 empirical (Monte-Carlo RMS)",
-                    "95 % interval",
-                    "ratio empirical / predicted", "error at the test pose before calibration",
-                    "error at the test pose after this campaign's calibration", "trials",
-                ],
-                "value": [
-                    Path(s["robot"]).name,
-                    f"{s['rho0_predicted_mm']:.5f} mm", f"{s['rho0_empirical_mm']:.5f} mm",
-                    f"[{s['rho0_ci95_mm'][0]:.5f}, {s['rho0_ci95_mm'][1]:.5f}] mm",
-                    f"{s['rho0_ratio']:.4f}", f"{s['error_before_mm']:.4f} mm",
-                    f"{s['error_after_mm']:.5f} mm", f"{s['trials']}",
-                ],
-            }
-        )
-        verdict = (
-            "The predicted accuracy lies inside the Monte-Carlo 95 % interval."
-            if s["rho0_ci95_mm"][0] <= s["rho0_predicted_mm"] <= s["rho0_ci95_mm"][1]
-            else "The predicted accuracy lies OUTSIDE the Monte-Carlo 95 % interval: the linear "
-            "model of the plan does not describe this robot well; see the parameters below."
-        )
+        headline, verdict = _headline(s)
         yield "Headline", verdict, headline, None
         yield "Monte-Carlo validation", (
             "Test-pose position errors of the compensated model over the trials, each with fresh "
@@ -137,6 +115,34 @@ def _sections(inputs: ReportInputs):
         yield "Timing", None, timing, None
 
     return build
+
+
+def _headline(s: dict) -> tuple[pd.DataFrame, str]:
+    """The headline table of a summary and its verdict on the prediction."""
+    headline = pd.DataFrame(
+        {
+            "quantity": [
+                "robot", "ρ0 predicted (Wu et al. eq. 14)", "ρ0 empirical (Monte-Carlo RMS)",
+                "95 % interval",
+                "ratio empirical / predicted", "error at the test pose before calibration",
+                "error at the test pose after this campaign's calibration", "trials",
+            ],
+            "value": [
+                Path(s["robot"]).name,
+                f"{s['rho0_predicted_mm']:.5f} mm", f"{s['rho0_empirical_mm']:.5f} mm",
+                f"[{s['rho0_ci95_mm'][0]:.5f}, {s['rho0_ci95_mm'][1]:.5f}] mm",
+                f"{s['rho0_ratio']:.4f}", f"{s['error_before_mm']:.4f} mm",
+                f"{s['error_after_mm']:.5f} mm", f"{s['trials']}",
+            ],
+        }
+    )
+    verdict = (
+        "The predicted accuracy lies inside the Monte-Carlo 95 % interval."
+        if s["rho0_ci95_mm"][0] <= s["rho0_predicted_mm"] <= s["rho0_ci95_mm"][1]
+        else "The predicted accuracy lies OUTSIDE the Monte-Carlo 95 % interval: the linear "
+        "model of the plan does not describe this robot well; see the parameters below."
+    )
+    return headline, verdict
 
 
 def registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:

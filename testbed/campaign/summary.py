@@ -26,7 +26,7 @@ def campaign_summary(config: CampaignConfig, folder: CampaignFolder, validation,
     """
     from testbed.criteria.registry import CRITERIA
     from testbed.estimator.weighting import describe
-    from testbed.validation.monte_carlo import rms_confidence_interval
+    from testbed.validation.rms_interval import rms_confidence_interval
 
     trials = read_csv(folder.trials)
     empirical, low, high = rms_confidence_interval(trials["err_mm"].to_numpy())
