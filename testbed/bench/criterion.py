@@ -5,9 +5,11 @@
    the plan's scaled information matrix, in chunks of a few thousand configurations (the chain
    runs about twice as fast in cache-sized chunks). Target: ≥ 20,000 plans/s (Wu et al.'s random
    search of 10,000 plans then takes half a second against its 1.7 minutes).
-2. The wall time of a 1,000-trial Monte-Carlo validation of a 12-experiment ``combined`` plan
-   (a seeded feasible random plan), without the one-off MuJoCo simulation of the truth.
-   Target: ≤ 10 s on one core.
+2. The weighted ρ0 of random feasible ``cell`` plans: 22 parameters, every measurement whitened by
+   its range-dependent covariance (docs/cell.md), through the planners' own objective.
+3. The wall time of a 1,000-trial Monte-Carlo validation of a 12-experiment ``combined`` plan
+   and of a ``cell`` plan (seeded feasible random plans), without the one-off MuJoCo simulation of
+   the truth. Target: ≤ 10 s on one core.
 """
 
 from __future__ import annotations
@@ -33,7 +35,9 @@ def main(argv: list[str] | None = None) -> int:
 
     robot = load_robot()
     rho0_rate(robot, args.plans, args.chunk, args.seed)
-    monte_carlo_time(robot, args.trials, args.seed)
+    weighted_rho0_rate(robot, args.plans, args.seed)
+    for scenario in ("combined", "cell"):
+        monte_carlo_time(robot, args.trials, args.seed, scenario)
     return 0
 
 
@@ -80,8 +84,30 @@ def rho0_rate(robot, plans: int, chunk: int, seed: int) -> None:
           f"{np.median(finite):.4f} mm")
 
 
-def monte_carlo_time(robot, trials: int, seed: int) -> None:
-    """Print the time of a Monte-Carlo validation of a combined plan (part 2 of the docstring)."""
+def weighted_rho0_rate(robot, plans: int, seed: int) -> None:
+    """Print ρ0 plans per second in the ``cell`` scenario: 22 parameters (the robot's, the base
+    frame's, the SMR's) and every measurement whitened by its range-dependent covariance."""
+    import numpy as np
+
+    from testbed.planning.objective import Objective
+    from testbed.planning.problem import PlanningProblem
+
+    problem = PlanningProblem("cell", M, robot=robot)
+    objective = Objective(problem)
+    q, force = problem.sample_experiments(np.random.default_rng(seed), plans * M)
+    q, force = q.reshape(plans, M, -1), force.reshape(plans, M)
+    objective.rho0_mm(q[:100], force[:100])  # warm-up
+    start = time.perf_counter()
+    values = objective.rho0_mm(q, force)
+    elapsed = time.perf_counter() - start
+    print(f"weighted rho0 of random feasible cell plans, m = {M}, {len(objective.parameters)} "
+          f"parameters, one core (kinematics + B + W = Sigma^-1/2 + criterion)")
+    print(f"  {plans / elapsed:12,.0f} plans/s  ({plans} plans in {elapsed:.3f} s); rho0 median "
+          f"{np.median(values[np.isfinite(values)]):.4f} mm")
+
+
+def monte_carlo_time(robot, trials: int, seed: int, name: str) -> None:
+    """Print the time of a Monte-Carlo validation of a plan of scenario ``name`` (part 2)."""
     import numpy as np
 
     from testbed.planning.random_plans import best_random_plan
@@ -91,14 +117,15 @@ def monte_carlo_time(robot, trials: int, seed: int) -> None:
     from testbed.truth.true_robot import TrueRobot
     from testbed.validation.monte_carlo import validate_plan
 
-    combined = get_scenario("combined")
-    plan = best_random_plan(combined, M, np.random.default_rng(seed), draws=100, robot=robot)
-    truth = TrueRobot.draw(np.random.default_rng(seed), combined.truth, robot)
+    scenario = get_scenario(name)
+    plan = best_random_plan(scenario, M, np.random.default_rng(seed), draws=100, robot=robot)
+    truth = TrueRobot.draw(np.random.default_rng(seed), scenario.truth, robot, scenario.tracker)
     start = time.perf_counter()
-    result = validate_plan(plan, combined, SimulatedRobot(truth, robot),
-                           LaserTracker(combined.sigma_mm), trials=trials, seed=seed, robot=robot)
+    result = validate_plan(plan, scenario, SimulatedRobot(truth, robot),
+                           LaserTracker.for_scenario(scenario, truth.tracker), trials=trials,
+                           seed=seed, robot=robot)
     total = time.perf_counter() - start
-    print(f"Monte-Carlo validation, combined scenario, m = {M} "
+    print(f"Monte-Carlo validation, {name} scenario, m = {M} "
           f"({int(plan.wrench.force_magnitude_N().astype(bool).sum())} loaded), "
           f"{trials} trials, one core")
     print(f"  {result.time_s:.2f} s for the trials ({total:.2f} s with the truth simulation and "

@@ -14,6 +14,7 @@ import numpy as np
 
 from testbed.criteria.rho0 import rho0_mm
 from testbed.estimator.nonlinear_model import EstimatorModel
+from testbed.estimator.weighting import criterion_sigma_mm, whiten, whitening_at
 from testbed.experiment_set import ExperimentSet
 from testbed.planning.work_cell import WorkCell
 from testbed.robot.robot_model import RobotModel, load_robot
@@ -66,11 +67,13 @@ def plan_rho0_mm(scenario: Scenario | str, q_rad: np.ndarray, force_N: np.ndarra
     robot = robot or load_robot()
     model = EstimatorModel.nominal(scenario.parameters_for(robot), robot)
     zero = np.zeros(len(model.parameters))
-    _, plan_b = model.predict_with_jacobian(zero, q_rad, Wrench(force_N, np.zeros_like(force_N)))
+    nominal, plan_b = model.predict_with_jacobian(zero, q_rad,
+                                                  Wrench(force_N, np.zeros_like(force_N)))
     test = scenario.test_wrench_for(robot)
     _, test_b = model.predict_with_jacobian(
         zero, scenario.test_pose_rad_for(robot)[None], Wrench(test.force_N[None], np.zeros((1, 3))))
-    return rho0_mm(plan_b, test_b, scenario.sigma_mm)
+    weights = whitening_at(scenario.noise, nominal - scenario.tracker.head_mm)
+    return rho0_mm(whiten(plan_b, weights), test_b, criterion_sigma_mm(scenario.noise))
 
 
 def best_random_plan(scenario: Scenario | str, m: int, rng: np.random.Generator, draws: int = 300,
