@@ -4,8 +4,10 @@ tracker measures them, with the CSV column format every command shares.
 Columns (units in the names): ``q1_deg … qn_deg`` (commanded joint angles; ``qj_mm`` for a slide,
 ``RobotModel.joint_columns``), ``fx_N fy_N fz_N``
 (force on the SMR point, base frame) and ``mx_Nm my_Nm mz_Nm`` (moment, base frame). Load columns
-may be missing (zero). Measurements add ``x_mm y_mm z_mm``. Other columns are refused unless the
-reader is told to allow them (``allow_extra``).
+may be missing (zero). Measurements add ``x_mm y_mm z_mm`` and optionally ``frame``, the frame the
+positions are in: ``base`` (the robot's base frame) or ``tracker`` (the tracker's own frame,
+docs/cell.md), the same on every row; a table without it is in the base frame. Other columns are
+refused unless the reader is told to allow them (``allow_extra``).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from testbed.errors import InputError, JointLimitError
+from testbed.errors import InputError, JointLimitError, did_you_mean
 from testbed.robot.robot_model import RobotModel, load_robot
 from testbed.robot.wrench import Wrench
 from testbed.table_io import check_columns, finite_column, read_table
@@ -25,6 +27,8 @@ FORCE_COLUMNS = ("fx_N", "fy_N", "fz_N")
 MOMENT_COLUMNS = ("mx_Nm", "my_Nm", "mz_Nm")
 LOAD_COLUMNS = FORCE_COLUMNS + MOMENT_COLUMNS
 POSITION_COLUMNS = ("x_mm", "y_mm", "z_mm")
+FRAME_COLUMN = "frame"
+MEASUREMENT_FRAMES = ("base", "tracker")  # the [tracker] frames of docs/cell.md
 
 
 def plan_columns(robot: RobotModel | None = None) -> tuple[str, ...]:
@@ -33,8 +37,37 @@ def plan_columns(robot: RobotModel | None = None) -> tuple[str, ...]:
 
 
 def measurement_columns(robot: RobotModel | None = None) -> tuple[str, ...]:
-    """The columns of a robot's measurement table: the plan's and the measured SMR position."""
-    return plan_columns(robot) + POSITION_COLUMNS
+    """The columns of a robot's measurement table: the plan's, the measured SMR position and its
+    (optional) frame."""
+    return plan_columns(robot) + POSITION_COLUMNS + (FRAME_COLUMN,)
+
+
+def measurement_frame(table: pd.DataFrame, source: str) -> str:
+    """The frame a measurement table's positions are in: its ``frame`` column, else ``"base"``.
+
+    Raises:
+        InputError: a value other than ``base`` or ``tracker`` (an empty cell too), or rows in
+            different frames, naming the first offending row (numbered from 1 after the header).
+    """
+    if FRAME_COLUMN not in table.columns:
+        return "base"
+    values = [str(value) for value in table[FRAME_COLUMN]]
+    for row, value in enumerate(values):
+        if value not in MEASUREMENT_FRAMES:
+            raise InputError(
+                f"{source}: row {row + 1}, column {FRAME_COLUMN}: {value!r} is not a frame"
+                f"{did_you_mean(value, MEASUREMENT_FRAMES)}; write 'base' (the robot's base "
+                f"frame) or 'tracker' (the tracker's own frame) on every row, or drop the column "
+                f"for base-frame positions"
+            )
+    if values and any(value != values[0] for value in values):
+        row = next(row for row, value in enumerate(values) if value != values[0])
+        raise InputError(
+            f"{source}: row {row + 1}, column {FRAME_COLUMN}: '{values[row]}', but row 1 is "
+            f"'{values[0]}': a measurement table holds one frame; split it into one file per "
+            f"frame (convert the positions to one frame first to identify them together)"
+        )
+    return values[0] if values else "base"
 
 
 @dataclass(frozen=True)
@@ -146,3 +179,34 @@ class ExperimentSet:
         """Read a plan's CSV file strictly (:func:`testbed.table_io.read_table`) and check it."""
         frame = read_table(path, "plan", plan_columns(robot), allow_extra)
         return cls.from_frame(frame, robot, max_force_N, str(path), allow_extra)
+
+
+def read_measurements(measurements, robot: RobotModel | None = None, allow_extra: bool = False):
+    """Experiments, measured SMR positions (m, 3) [mm] and their frame from a tracker table or CSV.
+
+    Returns:
+        ``(experiments, measured_mm, frame)``, ``frame`` the table's ``"base"`` or ``"tracker"``
+        (:func:`measurement_frame`).
+
+    Raises:
+        InputError: a missing, unknown or duplicated column, a bad cell, a pose outside the limits
+            (:meth:`ExperimentSet.from_frame`), an unknown or mixed frame, naming the file, row and
+            column.
+    """
+    source = "measurements"
+    if not isinstance(measurements, pd.DataFrame):
+        source = str(measurements)
+        measurements = read_table(measurements, "measurement", measurement_columns(robot),
+                                  allow_extra)
+    check_columns(measurements.columns, measurement_columns(robot), source, "measurement",
+                  allow_extra)
+    missing = [c for c in POSITION_COLUMNS if c not in measurements.columns]
+    if missing:
+        raise InputError(
+            f"{source}: missing column(s) {', '.join(missing)}; measurements need the measured SMR "
+            f"position {', '.join(POSITION_COLUMNS)} next to the plan columns"
+        )
+    plan = measurements[[c for c in measurements.columns if c in plan_columns(robot)]]
+    experiments = ExperimentSet.from_frame(plan, robot, source=source)
+    measured = np.column_stack([finite_column(measurements, c, source) for c in POSITION_COLUMNS])
+    return experiments, measured, measurement_frame(measurements, source)

@@ -161,7 +161,7 @@ def test_extra_columns_pass_when_allowed_and_change_no_number(tmp_path, capsys):
     with pytest.raises(InputError, match="unknown column"):
         ExperimentSet.from_frame(frame.drop(columns=["x_mm", "y_mm", "z_mm"]))
     allowed = ExperimentSet.from_frame(frame, allow_extra=True)
-    reference_experiments, _ = read_measurements(EXAMPLE / "measurements.csv")
+    reference_experiments, _, _ = read_measurements(EXAMPLE / "measurements.csv")
     np.testing.assert_array_equal(allowed.q_rad, reference_experiments.q_rad)
 
 

@@ -34,7 +34,7 @@ from testbed.estimator.information import (
     inverse_information,
     scaled_least_squares_step,
 )
-from testbed.estimator.measurement_frame import MeasurementFrame
+from testbed.estimator.measurement_frame import MeasurementFrame, check_measurement_frame
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.estimator.plausibility import (
     check_compliances,
@@ -43,17 +43,11 @@ from testbed.estimator.plausibility import (
     check_residuals,
 )
 from testbed.estimator.weighting import criterion_sigma_mm, describe, whiten, whitening_at
-from testbed.experiment_set import (
-    POSITION_COLUMNS,
-    ExperimentSet,
-    measurement_columns,
-    plan_columns,
-)
+from testbed.experiment_set import read_measurements
 from testbed.robot.parameters import Deviation, ParameterSet
 from testbed.robot.robot_model import RobotModel, load_robot
 from testbed.scenario import DEFAULT_SIGMA_MM, Scenario, get_scenario
 from testbed.scenario.tracker import TrackerNoise
-from testbed.table_io import check_columns, finite_column, read_table
 
 METHODS = ("iterated", "linear")
 
@@ -128,7 +122,7 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
 
     Args:
         measurements: A table (or CSV path) with ``q1_deg … q6_deg``, optionally the load columns,
-            and ``x_mm y_mm z_mm``, as the tracker gives it.
+            ``x_mm y_mm z_mm`` and ``frame``, as the tracker gives it, in the scenario's frame.
         parameters: A scenario (or its name: its parameter set and σ), or a parameter set.
         method: ``"iterated"`` (Gauss–Newton on the nonlinear model) or ``"linear"`` (Wu et al. eq. 10).
         sigma_mm: Tracker noise for the covariance, in [mm]; default the scenario's, else
@@ -144,8 +138,8 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
             for studies of unmodelled errors.
 
     Raises:
-        InputError: malformed measurements, loads the parameters ignore or need, positions not
-            in mm of the base frame (:mod:`~testbed.estimator.plausibility`), an unknown method.
+        InputError: malformed measurements or in another frame, loads the parameters ignore or
+            need, positions not in mm (:mod:`~testbed.estimator.plausibility`), an unknown method.
         PlausibilityError: residuals far above σ, or compliances no joint can have.
         IdentifiabilityError: the plan cannot see some parameter combination (named).
         ConvergenceError: the iteration did not converge.
@@ -156,7 +150,8 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
     robot = robot or load_robot()
     params, noise, frame = _setting(parameters, sigma_mm, robot)
     source = "measurements" if isinstance(measurements, pd.DataFrame) else str(measurements)
-    experiments, measured = read_measurements(measurements, robot, allow_extra)
+    experiments, measured, found = read_measurements(measurements, robot, allow_extra)
+    check_measurement_frame(found, frame, source)
     check_loads_match(experiments, params, source)
     model = _model_of(params, robot, model, frame)
     weights = whitening_at(noise, frame.beam_mm(measured))
@@ -250,29 +245,3 @@ def _setting(parameters, sigma_mm, robot: RobotModel):
         return parameters.parameters_for(robot), noise, MeasurementFrame.of(parameters.tracker)
     sigma = float(DEFAULT_SIGMA_MM if sigma_mm is None else sigma_mm)
     return robot.parameter_set(parameters), TrackerNoise(sigma), MeasurementFrame.base()
-
-
-def read_measurements(measurements, robot: RobotModel | None = None, allow_extra: bool = False):
-    """Experiments and measured SMR positions (m, 3) [mm] from a tracker table or its CSV.
-
-    Raises:
-        InputError: a missing, unknown or duplicated column, a bad cell, a pose outside the limits
-            (:meth:`ExperimentSet.from_frame`), naming the file, row and column.
-    """
-    source = "measurements"
-    if not isinstance(measurements, pd.DataFrame):
-        source = str(measurements)
-        measurements = read_table(measurements, "measurement", measurement_columns(robot),
-                                  allow_extra)
-    check_columns(measurements.columns, measurement_columns(robot), source, "measurement",
-                  allow_extra)
-    missing = [c for c in POSITION_COLUMNS if c not in measurements.columns]
-    if missing:
-        raise InputError(
-            f"{source}: missing column(s) {', '.join(missing)}; measurements need the measured SMR "
-            f"position {', '.join(POSITION_COLUMNS)} next to the plan columns"
-        )
-    plan = measurements[[c for c in measurements.columns if c in plan_columns(robot)]]
-    experiments = ExperimentSet.from_frame(plan, robot, source=source)
-    measured = np.column_stack([finite_column(measurements, c, source) for c in POSITION_COLUMNS])
-    return experiments, measured

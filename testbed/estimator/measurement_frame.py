@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from testbed.errors import InputError
 from testbed.robot.parameters import ParameterSet
 from testbed.scenario.tracker import TrackerSpec, xyz_rotation
 
@@ -67,6 +68,35 @@ class MeasurementFrame:
         axes: the points themselves in the tracker frame, p − h in the base frame."""
         points = np.asarray(points_mm, dtype=float)
         return points if not self.is_base else points - self.origin_mm
+
+
+def check_measurement_frame(found: str, frame: MeasurementFrame, source: str) -> None:
+    """Refuse measurements in another frame than the one the model predicts in.
+
+    Args:
+        found: The measurements' frame (their ``frame`` column; ``"base"`` without one).
+        frame: The model's measurement frame (a scenario's ``[tracker] frame``).
+        source: The measurements' name in messages.
+
+    Raises:
+        InputError: naming both frames and what to change.
+    """
+    if found == frame.name:
+        return
+    if found == "tracker":
+        raise InputError(
+            f"{source}: the positions are in the tracker's frame (column frame = 'tracker'), but "
+            f"the scenario reads them in the robot's base frame ([tracker] frame = 'base'): use "
+            f"a scenario whose tracker reports in its own frame (cell, or [tracker] frame = "
+            f"'tracker' in a --config), or convert the positions to the base frame and drop the "
+            f"frame column"
+        )
+    raise InputError(
+        f"{source}: the positions are in the robot's base frame (the table has no frame column, "
+        f"or frame = 'base'), but the scenario reads them in the tracker's frame ([tracker] frame "
+        f"= 'tracker'): if they are the tracker's own readings, add a column frame = 'tracker'; "
+        f"if they are in the base frame, use a scenario with [tracker] frame = 'base'"
+    )
 
 
 def apply_frame(frame: MeasurementFrame, params: ParameterSet, values: np.ndarray,

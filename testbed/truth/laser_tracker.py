@@ -22,12 +22,10 @@ import numpy as np
 import pandas as pd
 
 from testbed.errors import InputError
-from testbed.experiment_set import POSITION_COLUMNS, ExperimentSet
+from testbed.experiment_set import FRAME_COLUMN, POSITION_COLUMNS, ExperimentSet
 from testbed.scenario import DEFAULT_SIGMA_MM, Scenario
 from testbed.scenario.tracker import TrackerNoise, TrackerSpec, xyz_rotation
 from testbed.scenario.truth_spec import TruthSpec
-
-FRAME_COLUMN = "frame"  # a measurement file's frame, when it is not the base frame
 
 
 @dataclass(frozen=True, eq=False)
