@@ -14,6 +14,7 @@ from testbed.cli.common import reports_errors
 COMMANDS = {
     "measure": "simulate tracker measurements of a plan on a perturbed, compliant robot",
     "identify": "identify the parameters from measurements (simulated or from a real tracker)",
+    "predict": "the identified model's SMR positions at any poses, in the base or tracker frame",
     "validate": "Monte-Carlo check of a plan's predicted accuracy rho0 at the test pose",
     "plan": "choose measurement poses (and loads) with one of the planners",
     "render": "render the poses of a plan offscreen to PNG files and a contact sheet",

@@ -21,6 +21,7 @@ import pandas as pd
 from testbed.errors import InputError, JointLimitError, did_you_mean
 from testbed.robot.robot_model import RobotModel, load_robot
 from testbed.robot.wrench import Wrench
+from testbed.scenario.tracker import FRAMES
 from testbed.table_io import check_columns, finite_column, read_table
 
 FORCE_COLUMNS = ("fx_N", "fy_N", "fz_N")
@@ -28,7 +29,6 @@ MOMENT_COLUMNS = ("mx_Nm", "my_Nm", "mz_Nm")
 LOAD_COLUMNS = FORCE_COLUMNS + MOMENT_COLUMNS
 POSITION_COLUMNS = ("x_mm", "y_mm", "z_mm")
 FRAME_COLUMN = "frame"
-MEASUREMENT_FRAMES = ("base", "tracker")  # the [tracker] frames of docs/cell.md
 
 
 def plan_columns(robot: RobotModel | None = None) -> tuple[str, ...]:
@@ -53,10 +53,10 @@ def measurement_frame(table: pd.DataFrame, source: str) -> str:
         return "base"
     values = [str(value) for value in table[FRAME_COLUMN]]
     for row, value in enumerate(values):
-        if value not in MEASUREMENT_FRAMES:
+        if value not in FRAMES:
             raise InputError(
                 f"{source}: row {row + 1}, column {FRAME_COLUMN}: {value!r} is not a frame"
-                f"{did_you_mean(value, MEASUREMENT_FRAMES)}; write 'base' (the robot's base "
+                f"{did_you_mean(value, FRAMES)}; write 'base' (the robot's base "
                 f"frame) or 'tracker' (the tracker's own frame) on every row, or drop the column "
                 f"for base-frame positions"
             )

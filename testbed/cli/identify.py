@@ -2,12 +2,27 @@
 
     python -m testbed identify --measurements measurements.csv --scenario NAME --out identified.csv
                                [--robot PATH] [--method iterated|linear] [--sigma-mm MM]
+                               [--holdout N [--holdout-seed S] [--holdout-out residuals.csv]]
                                [--allow-extra-columns] [--accept-residuals]
 
 The measurements have the plan columns ``q1_deg … qn_deg`` of the robot (optionally ``fx_N …
-mz_Nm``) and the measured SMR ``x_mm y_mm z_mm``, as ``python -m testbed measure`` writes them or
-as a real tracker's export is converted to. The output has one row per parameter: ``parameter,
-estimate, std, unit`` (std from Wu et al. eq. 11 with the tracker's σ), written atomically.
+mz_Nm``), the measured SMR ``x_mm y_mm z_mm`` and optionally ``frame`` (``base`` or ``tracker``,
+the same on every row; without it the base frame), as ``python -m testbed measure`` writes them or
+as a real tracker's export is converted to. The frame must be the scenario's ``[tracker] frame``.
+
+The output, written atomically, is the identified model (:mod:`testbed.estimator.identified_model_file`):
+one row per parameter (``parameter``: estimate, std from Wu et al. eq. 11 with the tracker's σ,
+unit, and what it stands for when others merged into it), the merges, the robot, the frame and,
+in the tracker frame, the registration found: everything ``python -m testbed predict`` needs.
+The registration (the base frame in the tracker frame, as six numbers and as a 4 x 4 transform,
+the components that merged into robot parameters named) is printed too.
+
+``--holdout N`` keeps N measurements back, spread evenly through the file (``--holdout-seed S``:
+drawn at random; :mod:`testbed.estimator.holdout`), identifies from the others and prints the
+kept-back residuals (RMS and max distance, per-axis RMS and max, in mm, in the measurements'
+frame), written per measurement to ``--holdout-out``. An N that leaves fewer measurements than
+the parameters need (3 coordinates each) is refused.
+
 Estimates whose residuals the tracker's σ cannot explain are refused
 (:mod:`testbed.estimator.plausibility`) unless ``--accept-residuals`` is given; columns other than
 those above are refused unless ``--allow-extra-columns`` is given.
@@ -20,7 +35,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from testbed.cli.common import reports_errors
+from testbed.cli.common import non_negative_int, positive_int, reports_errors
 from testbed.cli.options import add_robot, add_scenario, add_sigma, add_table
 from testbed.cli.outputs import check_outputs
 from testbed.errors import InputError, PlausibilityWarning
@@ -32,12 +47,21 @@ def build_parser() -> argparse.ArgumentParser:
         description="Identify model parameters from SMR measurements with the nominal model.",
     )
     add_robot(parser)
-    add_table(parser, "--measurements", "measurements", ", and x_mm y_mm z_mm")
+    add_table(parser, "--measurements", "measurements", ", x_mm y_mm z_mm and optionally frame "
+              "(base or tracker)")
     add_scenario(parser, "whose parameter set (on the robot) is identified")
-    parser.add_argument("--out", required=True, type=Path, help="identified parameters CSV")
+    parser.add_argument("--out", required=True, type=Path,
+                        help="identified model CSV (parameters, merges, robot, frame, registration)")
     parser.add_argument("--method", default="iterated", choices=("iterated", "linear"),
                         help="Gauss-Newton on the nonlinear model (default) or Wu et al. eq. 10")
     add_sigma(parser, "for the standard errors")
+    parser.add_argument("--holdout", type=positive_int, default=None, metavar="N",
+                        help="keep N measurements back (spread evenly through the file), identify "
+                        "from the rest and report the residuals of the N")
+    parser.add_argument("--holdout-seed", type=non_negative_int, default=None, metavar="S",
+                        help="draw the N at random with this seed instead")
+    parser.add_argument("--holdout-out", type=Path, default=None, metavar="CSV",
+                        help="write the kept-back measurements' residuals to this CSV")
     parser.add_argument("--accept-residuals", action="store_true",
                         help="report the estimates even when the residuals are far above sigma "
                         "(a warning instead of an error; for studies of unmodelled errors)")
@@ -49,28 +73,49 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
 
     from testbed.atomic import write_csv
+    from testbed.cli import identification_report as report
+    from testbed.estimator.holdout import identify_with_holdout
     from testbed.estimator.identification import identify
+    from testbed.estimator.identified_model import IdentifiedModel
+    from testbed.estimator.identified_model_file import write_identified_model
     from testbed.robot.robot_model import load_robot
     from testbed.scenario import get_scenario
 
     robot = load_robot(args.robot)
     scenario = get_scenario(args.scenario)
-    if args.sigma_mm is not None and not args.sigma_mm >= 0:
-        raise InputError(f"--sigma-mm must be >= 0, got {args.sigma_mm}")
-    check_outputs({"--out": args.out}, {"--measurements": args.measurements})
+    _check_options(args)
+    check_outputs({"--out": args.out, "--holdout-out": args.holdout_out},
+                  {"--measurements": args.measurements})
+    options = {"method": args.method, "sigma_mm": args.sigma_mm, "robot": robot,
+               "allow_extra": args.allow_extra_columns, "accept_residuals": args.accept_residuals}
+    holdout = None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PlausibilityWarning)
-        result = identify(args.measurements, scenario, method=args.method, sigma_mm=args.sigma_mm,
-                          robot=robot, allow_extra=args.allow_extra_columns,
-                          accept_residuals=args.accept_residuals)
+        if args.holdout is None:
+            result = identify(args.measurements, scenario, **options)
+            model = IdentifiedModel.of(result, scenario, robot)
+        else:
+            result, model, holdout = identify_with_holdout(args.measurements, scenario,
+                                                           args.holdout, args.holdout_seed,
+                                                           **options)
     for warning in caught:
         print(f"warning: {warning.message}", file=sys.stderr)
-    write_csv(args.out, result.to_frame())
-    m = len(result.residuals_mm)
-    print(f"identified {len(result.parameters)} parameters of '{scenario.name}' from {m} "
-          f"measurements ({result.method}, {result.iterations} iteration(s), "
-          f"{result.time_s:.3f} s)")
-    print(f"  residual RMS {result.rms_mm:.5f} mm, sigma-hat {result.sigma_hat_mm:.5f} mm "
-          f"(sigma {result.sigma_mm:g} mm), conditioning {result.conditioning:.3g}")
-    print(f"wrote {args.out}")
+    write_identified_model(args.out, model)
+    if args.holdout_out is not None:
+        write_csv(args.holdout_out, holdout.to_frame(robot))
+    lines = (report.fit_lines(result, scenario.name) + report.merge_lines(model)
+             + report.registration_lines(model)
+             + report.holdout_lines(holdout, result, args.holdout_seed))
+    print("\n".join(lines))
+    print(f"wrote {args.out}" + (f" and {args.holdout_out}" if args.holdout_out else ""))
     return 0
+
+
+def _check_options(args) -> None:
+    """Refuse option values and combinations before any work."""
+    if args.sigma_mm is not None and not args.sigma_mm >= 0:
+        raise InputError(f"--sigma-mm must be >= 0, got {args.sigma_mm}")
+    for flag, value in (("--holdout-seed", args.holdout_seed),
+                        ("--holdout-out", args.holdout_out)):
+        if value is not None and args.holdout is None:
+            raise InputError(f"{flag} needs --holdout N: say how many measurements to keep back")

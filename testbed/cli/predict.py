@@ -1,0 +1,81 @@
+"""``python -m testbed predict``: the identified model's SMR positions at any poses.
+
+    python -m testbed predict --identified identified.csv --poses poses.csv
+                              [--frame base|tracker] --out predicted.csv [--allow-extra-columns]
+
+What a user needs to check a calibration on poses it was not fitted to: ``identified.csv`` as
+``python -m testbed identify`` writes it (it names the robot, the parameters, the merges and the
+frame) and a table of poses with the robot's joint columns ``q1_deg … qn_deg`` and optionally the
+loads ``fx_N … mz_Nm`` (a plan). With loads, the positions are the deflected ones; a model
+without joint compliances refuses loaded poses rather than predict them rigid.
+
+``--frame``: ``tracker``, the tracker's frame with the identified registration applied (what the
+tracker would read; refused for a model identified in the base frame), or ``base``, the robot's
+base frame, the robot's parameters alone (registration not applied; a placement component merged
+into a robot parameter, as the base's z into d1, stays in it). Default: the frame the model was
+identified in. The output has the pose columns, ``x_mm y_mm z_mm`` and ``frame``: the format of a
+measurement file. Everything is checked before any work; the output is written atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from testbed.cli.common import reports_errors
+from testbed.cli.options import TABLE_COLUMNS
+from testbed.cli.outputs import check_outputs
+from testbed.errors import InputError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m testbed predict",
+        description="Predict the SMR positions (deflected under loads) of an identified model at "
+        "any poses, in the robot's base frame or the tracker's.",
+    )
+    parser.add_argument("--identified", required=True, type=Path,
+                        help="the identified model, as python -m testbed identify writes it")
+    parser.add_argument("--poses", required=True, type=Path, help=f"CSV with {TABLE_COLUMNS}")
+    parser.add_argument("--allow-extra-columns", action="store_true",
+                        help="ignore columns the poses do not use (default: an unknown column is "
+                        "an error)")
+    parser.add_argument("--frame", choices=("base", "tracker"), default=None,
+                        help="base: the robot's base frame, registration not applied; tracker: "
+                        "the tracker's, registration applied (default: the model's own frame)")
+    parser.add_argument("--out", required=True, type=Path, help="predicted positions CSV to write")
+    return parser
+
+
+@reports_errors
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+
+    from testbed.atomic import write_csv
+    from testbed.estimator.identified_model_reader import read_identified_model
+    from testbed.experiment_set import FRAME_COLUMN, POSITION_COLUMNS, ExperimentSet
+
+    check_outputs({"--out": args.out}, {"--identified": args.identified, "--poses": args.poses})
+    model = read_identified_model(args.identified)
+    frame = args.frame or model.frame_name
+    if frame == "tracker" and model.frame_name == "base":
+        raise InputError(f"--frame tracker: {args.identified} was identified from base-frame "
+                         f"measurements (scenario '{model.scenario}') and has no tracker frame; "
+                         f"use --frame base, or identify from tracker-frame measurements")
+    experiments = ExperimentSet.read_csv(args.poses, model.robot,
+                                         allow_extra=args.allow_extra_columns)
+    if experiments.is_loaded and not model.parameters.mask("compliance").any():
+        raise InputError(f"{args.poses}: the poses are loaded, but {args.identified} has no joint "
+                         f"compliance to deflect the robot with (parameters "
+                         f"{', '.join(model.parameters.names)}): drop the load columns, or "
+                         f"identify a loaded scenario (elastostatic, combined, cell)")
+    predicted = model.predict_mm(experiments, frame)
+    table = experiments.to_frame(model.robot)
+    for column, values in zip(POSITION_COLUMNS, predicted.T, strict=True):
+        table[column] = values
+    table[FRAME_COLUMN] = frame
+    write_csv(args.out, table)
+    where = "the robot's base frame" if frame == "base" else "the tracker's frame"
+    print(f"predicted the SMR at {len(experiments)} poses in {where} with {len(model.parameters)} "
+          f"parameters of '{model.scenario}'; wrote {args.out}")
+    return 0

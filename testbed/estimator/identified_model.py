@@ -1,0 +1,167 @@
+"""An identified model: the nominal robot, the identified values and the frame they were found in.
+
+What ``identify`` found and ``predict`` uses, with nothing else needed: the robot's model file, the
+identified parameters (estimates, standard errors, units, and what each stands for when others
+merged into it), the parameters the minimal set dropped, and the frame the measurements were in
+with its nominal placement. Its file is ``identified.csv``
+(:mod:`~testbed.estimator.identified_model_file`).
+
+Predictions, for any poses and loads:
+
+- in the measurements' frame (``"tracker"`` for a tracker-frame model): the whole model, the
+  identified placement of the base frame applied, as the tracker would read the SMR;
+- in the robot's base frame (``"base"``): the robot's parameters alone, no placement. Where a
+  placement component merged into a robot parameter (the base's z into d1, its turn about z into
+  θ1), these positions are the robot's own up to that component: measurements in the tracker's
+  frame cannot tell the base's height from d1.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from testbed.errors import InputError
+from testbed.estimator.identification import IdentificationResult
+from testbed.estimator.measurement_frame import MeasurementFrame
+from testbed.estimator.nonlinear_model import EstimatorModel
+from testbed.estimator.registration import Registration, registration_of
+from testbed.experiment_set import ExperimentSet
+from testbed.robot.parameters import ParameterSet
+from testbed.robot.robot_model import KR270_MJCF, RobotModel, model_label
+from testbed.scenario import Scenario
+from testbed.scenario.tracker import FRAMES, xyz_rotation
+
+
+@dataclass(frozen=True, eq=False)
+class IdentifiedModel:
+    """An identified model, as ``identified.csv`` holds it.
+
+    Attributes:
+        robot: The nominal robot the parameters deviate from.
+        scenario: The name of the scenario it was identified in (provenance).
+        parameters: The identified parameters, in the order of ``estimate`` and ``std``.
+        estimate: X̂, shape (p,), in the parameters' units.
+        std: Standard errors, shape (p,), in the parameters' units.
+        combinations: What each parameter stands for (``"d1 + base.z_mm"``; its own name when
+            nothing merged into it), one per parameter.
+        merged: ``(dropped, into)`` pairs: a candidate the minimal set dropped and the kept
+            parameters it merged into (``("base.z_mm", "d1")``); held at nominal.
+        unseen: Candidates not seen at all by the measurements; held at nominal.
+        frame_name: The frame the measurements were in, ``"base"`` or ``"tracker"``.
+        frame_position_mm: The frame's nominal origin in the base frame, in [mm].
+        frame_rotation_deg: Its nominal axes, R = Rx Ry Rz of these angles, in [deg].
+    """
+
+    robot: RobotModel
+    scenario: str
+    parameters: ParameterSet
+    estimate: np.ndarray
+    std: np.ndarray
+    combinations: tuple[str, ...]
+    merged: tuple[tuple[str, str], ...] = ()
+    unseen: tuple[str, ...] = ()
+    frame_name: str = "base"
+    frame_position_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    frame_rotation_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        p = len(self.parameters)
+        for name in ("estimate", "std"):
+            values = np.asarray(getattr(self, name), dtype=float)
+            if values.shape != (p,):
+                raise InputError(f"an identified model of {p} parameters needs {p} values of "
+                                 f"{name}, got shape {values.shape}")
+            object.__setattr__(self, name, values)
+        if len(self.combinations) != p:
+            raise InputError(f"an identified model of {p} parameters needs {p} combinations, "
+                             f"got {len(self.combinations)}")
+        if self.frame_name not in FRAMES:
+            raise InputError(f"unknown measurement frame {self.frame_name!r}; choose one of "
+                             f"{', '.join(FRAMES)}")
+
+    @classmethod
+    def of(cls, result: IdentificationResult, scenario: Scenario,
+           robot: RobotModel) -> IdentifiedModel:
+        """The model an identification in ``scenario`` on ``robot`` found."""
+        reduced = scenario.reduction_for(robot)
+        merged, unseen, stands_for = (), (), {}
+        if reduced is not None:
+            fact = reduced.factorisation
+            stands_for = reduced.combinations
+            unseen = tuple(fact.names[i] for i in fact.unseen)
+            merged = tuple(
+                (fact.names[d], " and ".join(fact.names[fact.base[i]]
+                                             for i in np.flatnonzero(fact.beta[:, column])))
+                for column, d in enumerate(fact.dropped) if d not in fact.unseen)
+        tracker = scenario.tracker
+        placement = ((tuple(tracker.position_mm), tuple(np.rad2deg(tracker.rotation_rad).tolist()))
+                     if tracker.in_tracker_frame else ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+        return cls(robot, scenario.name, result.parameters, result.estimate, result.std,
+                   tuple(stands_for.get(name, name) for name in result.parameters.names),
+                   merged, unseen, tracker.frame, *placement)
+
+    @property
+    def robot_label(self) -> str:
+        """The robot as the file names it: ``""`` for the KR 270, ``assets/…`` for a robot shipped
+        with the testbed, else the model file's absolute path (:func:`model_label`)."""
+        path = self.robot.mjcf_path
+        return "" if path.resolve() == KR270_MJCF.resolve() else model_label(path)
+
+    @property
+    def frame(self) -> MeasurementFrame:
+        """The measurements' frame at its nominal placement."""
+        if self.frame_name == "base":
+            return MeasurementFrame.base()
+        return MeasurementFrame("tracker", xyz_rotation(np.deg2rad(self.frame_rotation_deg)),
+                                np.asarray(self.frame_position_mm, dtype=float))
+
+    @functools.cached_property
+    def model(self) -> EstimatorModel:
+        """The estimator's model of these parameters, in the measurements' frame."""
+        return EstimatorModel.nominal(self.parameters, self.robot, frame=self.frame)
+
+    @functools.cached_property
+    def _robot_part(self) -> tuple[EstimatorModel, np.ndarray]:
+        """The model of the robot's parameters alone, in its base frame, and their values."""
+        keep = ~self.parameters.mask("frame")
+        robot_params = ParameterSet(tuple(s for s, k in zip(self.parameters.specs, keep,
+                                                            strict=True) if k),
+                                    self.parameters.space)
+        return EstimatorModel.nominal(robot_params, self.robot), self.estimate[keep]
+
+    @property
+    def registration(self) -> Registration | None:
+        """The base frame in the tracker frame found (None in the base frame)."""
+        if self.frame_name == "base":
+            return None
+        return registration_of(self.frame, self.parameters, self.estimate)
+
+    def predict_mm(self, experiments: ExperimentSet, frame: str | None = None) -> np.ndarray:
+        """The SMR's positions at the experiments (deflected under their loads), shape (m, 3), [mm].
+
+        Args:
+            experiments: Poses and loads.
+            frame: ``"base"`` (the robot's base frame, no placement applied) or the model's
+                measurement frame (``"tracker"``: the identified placement applied); default the
+                measurement frame.
+
+        Raises:
+            InputError: ``"tracker"`` for a model identified in the base frame, or another name.
+        """
+        frame = self.frame_name if frame is None else frame
+        if frame not in FRAMES:
+            raise InputError(f"unknown frame {frame!r}; choose one of {', '.join(FRAMES)}")
+        if frame == "tracker" and self.frame_name == "base":
+            raise InputError(
+                f"the model was identified from base-frame measurements (scenario "
+                f"'{self.scenario}'): it has no tracker frame to predict in; predict in the base "
+                f"frame, or identify from tracker-frame measurements"
+            )
+        if frame == "base":
+            model, values = self._robot_part
+        else:
+            model, values = self.model, self.estimate
+        return model.predict_mm(values, experiments.q_rad, experiments.wrench)
