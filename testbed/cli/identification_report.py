@@ -20,7 +20,7 @@ def merge_lines(model) -> list[str]:
         return []
     lines = []
     if model.merged:
-        lines.append("  merged (only their sum is measured): "
+        lines.append("  merged (the measurements see only the combinations below): "
                      + ", ".join(f"{name} into {into}" for name, into in model.merged))
         lines.append("  so " + ", ".join(f"{name}' = {combination}" for name, combination
                                           in zip(model.parameters.names, model.combinations,

@@ -20,11 +20,11 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from testbed.errors import InputError
-from testbed.estimator.identification import IdentificationResult
 from testbed.estimator.measurement_frame import MeasurementFrame
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.estimator.registration import Registration, registration_of
@@ -33,6 +33,9 @@ from testbed.robot.parameters import ParameterSet
 from testbed.robot.robot_model import KR270_MJCF, RobotModel, model_label
 from testbed.scenario import Scenario
 from testbed.scenario.tracker import FRAMES, xyz_rotation
+
+if TYPE_CHECKING:  # predicting needs no identification (nor its scipy)
+    from testbed.estimator.identification import IdentificationResult
 
 
 @dataclass(frozen=True, eq=False)
