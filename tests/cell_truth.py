@@ -6,8 +6,8 @@ into θ6 and d6, deviate too) and the model file's compliances. Its readings are
 the cell's tracker frame with a known misplacement of the robot base frame in its nominal place,
 50 mm on each axis and 3° about each, in the estimator's own parametrisation
 (:mod:`testbed.estimator.measurement_frame`): p_T = Rᵀ (Rot(a, b, c) p_B + t − h), with the cell's
-nominal tracker (R, h). (The truth side's own tracker placement is not used: the test states the
-true placement itself.)
+nominal tracker (R, h); the truth side's tracker standing at :attr:`CellTruth.placement` reads the
+same (tests/test_predict.py).
 
 Position measurements cannot tell the base's height from d1 nor its turn about z from θ1
 (docs/cell.md): in the base frame, the identified robot is the true one moved by the merged part
@@ -29,6 +29,7 @@ from testbed.robot.robot_model import RobotModel
 from testbed.robot.wrench import Wrench
 from testbed.scenario import get_scenario
 from testbed.scenario.tracker import xyz_rotation
+from testbed.truth.laser_tracker import TrackerPlacement
 from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.truth.true_robot import TrueRobot
 
@@ -64,6 +65,13 @@ class CellTruth:
     def tracker_mm(self, experiments: ExperimentSet) -> np.ndarray:
         """What the misplaced tracker reads, without noise, shape (m, 3), [mm]."""
         return self.frame.from_base(self.base_mm(experiments) @ xyz_rotation(TURN_RAD).T + SHIFT_MM)
+
+    @property
+    def placement(self) -> TrackerPlacement:
+        """Where that tracker stands in the base frame, as the truth side states a placement:
+        axes Rotᵀ R, head Rotᵀ (h − t)."""
+        turn = xyz_rotation(TURN_RAD)
+        return TrackerPlacement(turn.T @ (self.frame.origin_mm - SHIFT_MM), turn.T @ self.frame.rotation)
 
     @property
     def transform(self) -> np.ndarray:

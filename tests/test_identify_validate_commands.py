@@ -11,6 +11,7 @@ import pytest
 from testbed.cli import identify as identify_command
 from testbed.cli import measure as measure_command
 from testbed.cli import validate as validate_command
+from testbed.estimator.identified_model_reader import read_identified_model
 from testbed.planning.random_plans import best_random_plan
 
 
@@ -31,8 +32,11 @@ def test_identify_writes_estimates_with_standard_errors_near_the_truth(campaign,
     out = tmp_path / "identified.csv"
     assert identify_command.main(["--measurements", str(campaign / "measurements.csv"),
                                   "--scenario", "combined", "--out", str(out)]) == 0
-    frame = pd.read_csv(out)
-    assert list(frame.columns) == ["parameter", "estimate", "std", "unit"]
+    model = read_identified_model(out)
+    assert (model.scenario, model.frame_name, model.robot_label) == ("combined", "base", "")
+    assert model.combinations == model.parameters.names  # a set identified as given: no merges
+    frame = pd.DataFrame({"parameter": model.parameters.names, "estimate": model.estimate,
+                          "std": model.std})
     assert list(frame["parameter"]) == ["a1", "a2", "a3", "d4", "theta2", "theta3", "theta4",
                                         "theta5", "theta6", "k2", "k3", "k4", "k5", "k6"]
     truth = json.loads((campaign / "truth.json").read_text())

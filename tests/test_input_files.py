@@ -17,6 +17,7 @@ import pytest
 from testbed.cli import identify, measure, render, validate
 from testbed.errors import InputError
 from testbed.estimator.identification import read_measurements
+from testbed.estimator.identified_model_reader import read_identified_model
 from testbed.experiment_set import ExperimentSet
 from testbed.truth.true_robot import TrueRobot
 
@@ -156,7 +157,12 @@ def test_extra_columns_pass_when_allowed_and_change_no_number(tmp_path, capsys):
                           "--allow-extra-columns"]) == 0
     assert identify.main(["--measurements", str(EXAMPLE / "measurements.csv"), *argv,
                           str(reference)]) == 0
-    assert out.read_bytes() == reference.read_bytes() == (EXAMPLE / "identified.csv").read_bytes()
+    assert out.read_bytes() == reference.read_bytes()
+    campaign = pd.read_csv(EXAMPLE / "identified.csv")  # the campaign's table of the same fit
+    model = read_identified_model(out)
+    assert model.parameters.names == tuple(campaign["parameter"])
+    np.testing.assert_array_equal(model.estimate, campaign["estimate"])
+    np.testing.assert_array_equal(model.std, campaign["std"])
     frame = pd.read_csv(extra)
     with pytest.raises(InputError, match="unknown column"):
         ExperimentSet.from_frame(frame.drop(columns=["x_mm", "y_mm", "z_mm"]))

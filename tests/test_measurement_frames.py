@@ -62,7 +62,8 @@ def test_identify_refuses_a_file_in_the_frame_the_scenario_does_not_read(cell, r
 def test_base_frame_positions_labelled_tracker_are_refused_as_far_off_the_tracker(cell, robot):
     truth, poses, _ = cell
     labelled = measurement_table(poses, truth.base_mm(poses), robot)  # 4.3 m off: not a tracker's
-    with pytest.raises(InputError, match="within 1000 mm and 20°"):
+    with pytest.raises(InputError, match="a median 4301 mm from where the nominal model and the "
+                       "tracker's nominal placement put the SMR"):
         identify(labelled, "cell", robot=robot)
 
 

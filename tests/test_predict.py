@@ -31,10 +31,10 @@ from testbed.estimator.identification import identify
 from testbed.estimator.identified_model import IdentifiedModel
 from testbed.estimator.identified_model_file import write_identified_model
 from testbed.estimator.identified_model_reader import read_identified_model
-from testbed.estimator.registration import xyz_angles_rad
 from testbed.experiment_set import POSITION_COLUMNS
 from testbed.scenario import get_scenario
-from testbed.scenario.tracker import xyz_rotation
+from testbed.scenario.tracker import xyz_angles, xyz_rotation
+from testbed.truth.laser_tracker import LaserTracker
 
 TOLERANCE_MM = 1e-6
 
@@ -86,9 +86,16 @@ def test_the_registration_found_is_the_true_one_but_for_the_merged_components(ce
     assert [six[k] for k in ("x_mm", "y_mm", "z_mm")] == registration.transform[:3, 3].tolist()
 
 
+def test_the_truths_tracker_at_the_true_placement_reads_what_the_test_converts_to(cell):
+    truth = cell["truth"]
+    tracker = LaserTracker(0.0, frame="tracker", placement=truth.placement)
+    np.testing.assert_allclose(tracker.in_own_frame(cell["base"]), cell["tracker"], rtol=0,
+                               atol=1e-9)
+
+
 def test_xyz_angles_invert_xyz_rotation(rng):
     angles = rng.uniform(-1.5, 1.5, (200, 3))
-    found = np.array([xyz_angles_rad(r) for r in xyz_rotation(angles)])
+    found = np.array([xyz_angles(r) for r in xyz_rotation(angles)])
     np.testing.assert_allclose(found, angles, rtol=0, atol=1e-12)
 
 

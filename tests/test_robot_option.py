@@ -11,6 +11,7 @@ import pytest
 from robot_files import ASSET_ARMS
 
 from testbed.cli import identify, measure, plan, render, validate
+from testbed.estimator.identified_model_reader import read_identified_model
 from testbed.planning.planners import (
     Exchange,
     GeneticAlgorithm,
@@ -49,7 +50,10 @@ def test_the_single_tools_chain_on_a_seven_axis_arm(tmp_path, capsys):
                          "--out", str(out["meas.csv"]), "--truth-out", str(out["truth.json"])]) == 0
     assert identify.main([*common, "--measurements", str(out["meas.csv"]),
                           "--out", str(out["ident.csv"])]) == 0
-    identified = pd.read_csv(out["ident.csv"])
+    model = read_identified_model(out["ident.csv"])
+    assert model.robot_label == "assets/kuka_iiwa_14/iiwa14.xml"  # named portably, as the plan
+    identified = pd.DataFrame({"parameter": model.parameters.names, "estimate": model.estimate,
+                               "std": model.std})
     assert tuple(identified["parameter"]) == scenario.parameters_for(robot).names
     truth = TrueRobot.read_json(out["truth.json"], robot).deviation.as_dict()
     # 16 poses, sigma 0.03 mm: every estimate within 5 standard errors of the drawn truth

@@ -6,12 +6,13 @@ import numpy as np
 
 
 def fit_lines(result, scenario_name: str) -> list[str]:
-    """The identification's summary: parameters, measurements, iterations, residuals."""
+    """The identification's summary: parameters, measurements, iterations, residuals, noise."""
     return [f"identified {len(result.parameters)} parameters of '{scenario_name}' from "
             f"{len(result.residuals_mm)} measurements ({result.method}, {result.iterations} "
             f"iteration(s), {result.time_s:.3f} s)",
-            f"  residual RMS {result.rms_mm:.5f} mm, sigma-hat {result.sigma_hat_mm:.5f} mm "
-            f"(sigma {result.sigma_mm:g} mm), conditioning {result.conditioning:.3g}"]
+            f"  residual RMS {result.rms_mm:.5f} mm, sigma-hat {result.sigma_hat_mm:.5f} mm, "
+            f"chi2/dof {result.chi2_per_dof:.3g}, conditioning {result.conditioning:.3g}",
+            f"  tracker: {result.noise}"]
 
 
 def merge_lines(model) -> list[str]:

@@ -21,20 +21,9 @@ import numpy as np
 
 from testbed.estimator.measurement_frame import MeasurementFrame
 from testbed.robot.parameters import ParameterSet
-from testbed.scenario.tracker import xyz_rotation
+from testbed.scenario.tracker import xyz_angles, xyz_rotation
 
 SIX = ("x_mm", "y_mm", "z_mm", "rot_x_deg", "rot_y_deg", "rot_z_deg")  # the six numbers' names
-
-
-def xyz_angles_rad(rotation: np.ndarray) -> np.ndarray:
-    """The angles (a, b, c) of a rotation R = Rx(a) Ry(b) Rz(c), shape (3,), in [rad].
-
-    The inverse of :func:`testbed.scenario.tracker.xyz_rotation` for |b| < 90°:
-    R₀₂ = sin b, R₀₁ = −cos b sin c, R₀₀ = cos b cos c, R₁₂ = −sin a cos b, R₂₂ = cos a cos b.
-    """
-    r = np.asarray(rotation, dtype=float)
-    return np.array([np.arctan2(-r[1, 2], r[2, 2]), np.arcsin(np.clip(r[0, 2], -1.0, 1.0)),
-                     np.arctan2(-r[0, 1], r[0, 0])])
 
 
 @dataclass(frozen=True)
@@ -57,7 +46,7 @@ class Registration:
     @property
     def rotation_deg(self) -> np.ndarray:
         """(rx, ry, rz) of the base axes in the tracker frame, Rx Ry Rz, shape (3,), in [deg]."""
-        return np.rad2deg(xyz_angles_rad(self.transform[:3, :3]))
+        return np.rad2deg(xyz_angles(self.transform[:3, :3]))
 
     @property
     def six(self) -> dict[str, float]:
