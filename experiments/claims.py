@@ -239,10 +239,33 @@ def claim_unmodelled(t: dict) -> Claim:
                  f"one in {wins} of {cases} cases", verdict)
 
 
+def claim_real_chain(t: dict) -> Claim:
+    frame = t["frames_and_tracker"]
+    parts, wins, apart = [], [], []
+    for m, group in frame.groupby("m"):
+        paper, chain = (group[group.planned_for == f].iloc[0] for f in ("paper assumptions",
+                                                                       "real chain"))
+        wins.append(chain["mc_rho0_mm"] < paper["mc_rho0_mm"])
+        apart.append(chain["mc_ci_high_mm"] < paper["mc_ci_low_mm"])
+        parts.append(f"m = {m}: {paper['mc_rho0_mm']:.5f} -> {chain['mc_rho0_mm']:.5f} mm "
+                     f"({pct(chain['mc_vs_paper_plan'])}, 95 % intervals "
+                     f"{'disjoint' if apart[-1] else 'overlap'}; the paper plan's ρ0 "
+                     f"× {paper['chain_ratio']:.2f} in the real chain)")
+    inside = frame["mc_inside"].astype(bool)
+    verdict = HOLDS if all(apart) else PARTLY if any(wins) else FAILS
+    return Claim("(beyond the paper) Planning for the real chain (tracker frame, SMR unknown, "
+                 "range-dependent noise) lowers the test-pose error against plans made with the "
+                 "paper's assumptions",
+                 "Monte-Carlo error at the test pose in the cell, paper-assumption plan -> "
+                 "real-chain plan (hybrid, same budget): " + "; ".join(parts) + f"; predicted ρ0 "
+                 f"inside the 95 % interval for {int(inside.sum())} of {len(inside)} plans",
+                 verdict)
+
+
 CLAIMS: tuple[Callable[[dict], Claim], ...] = (
     claim_random_gap, claim_ga_vs_gradient, claim_ga_spread, claim_3x4, claim_near_equal,
     claim_repetition_cheaper, claim_random_fast, claim_ga_faster, claim_parallel, claim_identical,
-    claim_hybrid_improves, claim_monte_carlo, claim_central, claim_unmodelled,
+    claim_hybrid_improves, claim_monte_carlo, claim_central, claim_unmodelled, claim_real_chain,
 )
 
 

@@ -214,17 +214,19 @@ def paper_planner(name: str, quick: bool):
 
 
 def draw_truth(scenario, seed: int):
-    """The simulated robot of a scenario for an experiment: drawn from the seed's first stream."""
+    """The simulated robot of a scenario (and its tracker's placement) from the seed's first stream."""
     from testbed.executors import spawn_streams
     from testbed.truth.simulated_robot import SimulatedRobot
     from testbed.truth.true_robot import TrueRobot
 
     stream = spawn_streams(seed, 2)[0]
-    return SimulatedRobot(TrueRobot.draw(np.random.default_rng(stream), scenario.truth))
+    return SimulatedRobot(TrueRobot.draw(np.random.default_rng(stream), scenario.truth,
+                                         tracker=scenario.tracker))
 
 
 def monte_carlo(experiments, scenario, simulated_robot, options: Options) -> dict:
-    """The Monte-Carlo check of a plan: empirical ρ0 at the test pose over ``options.trials``.
+    """The Monte-Carlo check of a plan: empirical ρ0 at the test pose over ``options.trials``,
+    measured by the scenario's tracker standing where the truth placed it.
 
     Returns the columns ``MC_COLUMNS`` (in [mm], the ratio empirical / predicted) plus
     ``mc_bias_mm`` (length of the mean error: what noise cannot explain), ``mc_uncalibrated_mm``
@@ -238,7 +240,8 @@ def monte_carlo(experiments, scenario, simulated_robot, options: Options) -> dic
     stream = spawn_streams(options.seed, 2)[1]
     try:
         result = validate_plan(experiments, scenario, simulated_robot,
-                               LaserTracker(scenario.sigma_mm), options.trials, stream)
+                               LaserTracker.for_scenario(scenario, simulated_robot.truth.tracker),
+                               options.trials, stream)
     except (IdentifiabilityError, ConvergenceError) as exc:
         row = dict.fromkeys(MC_COLUMNS, math.nan)
         return row | {"mc_bias_mm": math.nan, "mc_uncalibrated_mm": math.nan,

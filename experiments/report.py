@@ -22,6 +22,7 @@ from experiments.report_sections import (
     criteria_section,
     differences_values,
     figures_section,
+    frames_section,
     runtime_section,
     table1_section,
     table4_section,
@@ -32,7 +33,8 @@ from testbed.atomic import write_text
 from testbed.cli.common import reports_errors
 
 TABLES = ("table1_rho0", "table2_wall_time", "table3_all_cores", "table4_repetition",
-          "figure1_ga", "figure2_hybrid", "criteria_comparison", "unmodelled_errors")
+          "figure1_ga", "figure2_hybrid", "criteria_comparison", "unmodelled_errors",
+          "frames_and_tracker")
 
 
 def load(out: Path) -> dict[str, pd.DataFrame]:
@@ -52,7 +54,7 @@ def build_paper_report(out: Path) -> str:
     parts = [HEADER, runtime_section(runtime), "## The paper's claims, tested\n",
              markdown_table(pd.DataFrame([c.__dict__ for c in claims(t)])), "",
              table1_section(t), tables23_section(t), table4_section(t), figures_section(t),
-             criteria_section(t), unmodelled_section(t),
+             criteria_section(t), unmodelled_section(t), frames_section(t),
              DIFFERENCES.format(**differences_values(t), trials=runtime.get("trials", "the"))]
     return "\n".join(parts).rstrip() + "\n"
 

@@ -133,6 +133,37 @@ def unmodelled_section(t: dict) -> str:
             f"{markdown_table(frame[cols])}\n")
 
 
+def frames_section(t: dict) -> str:
+    frame = t["frames_and_tracker"]
+    cols = ["m", "planned_for", "planning_wall_time_s", "rho0_paper_mm", "rho0_known_frames_mm",
+            "rho0_mm", "chain_ratio", "mc_rho0_mm", "mc_ci_low_mm", "mc_ci_high_mm", "mc_inside",
+            "rho0_vs_paper_plan", "mc_vs_paper_plan", "mc_note"]
+    return ("## Beyond the paper: the real measurement chain\n\nScenario `cell` (docs/cell.md): "
+            "the tracker reports in its own frame, registered roughly; the SMR's centre is "
+            "unknown; the tracker's error grows with range. For each m the hybrid (same budget "
+            "and seed) plans twice: under the paper's assumptions (the cell's robot parameters, "
+            "base frame and SMR known, isotropic σ = 0.03 mm) and for the real chain (the "
+            "weighted ρ0 of the cell's minimal set). Both plans are measured and identified in "
+            "the real chain and judged there against one drawn truth: `rho0_mm` is the cell's "
+            "weighted ρ0, MC its Monte-Carlo error at the test pose. `rho0_paper_mm` is the "
+            "plan's ρ0 under the paper's assumptions, `rho0_known_frames_mm` with the base frame "
+            "and SMR known but the tracker's range model, `chain_ratio` = `rho0_mm` / "
+            "`rho0_paper_mm` (the chain's cost for that plan); `mc_vs_paper_plan` is the MC "
+            "error against the paper-assumption plan's (negative: planning for the chain "
+            "wins).\n\n" f"{markdown_table(frame[cols])}\n\n{_frames_cost(frame)}\n")
+
+
+def _frames_cost(frame: pd.DataFrame) -> str:
+    """What the unknown frames cost each plan: its ρ0 in the real chain over its ρ0 with the base
+    frame and SMR known (the same tracker noise), by m."""
+    cost = frame.assign(cost=frame.rho0_mm / frame.rho0_known_frames_mm).pivot(
+        index="m", columns="planned_for", values="cost")
+    return ("The unknown frames' cost, `rho0_mm` / `rho0_known_frames_mm` (same noise): "
+            + "; ".join(f"m = {m}: {row['paper assumptions']:.2f}× for the paper-assumption plan, "
+                        f"{row['real chain']:.2f}× for the real-chain plan"
+                        for m, row in cost.iterrows()) + ".")
+
+
 def differences_values(t: dict) -> dict:
     """The numbers the section ``DIFFERENCES`` quotes: our best ρ0 against the paper's, and the
     descents' lengths."""

@@ -22,6 +22,7 @@ TABLES = {
     "figure2_hybrid": ("figure2_hybrid",),
     "criteria_comparison": ("criteria_comparison",),
     "unmodelled_errors": ("unmodelled_errors",),
+    "frames_and_tracker": ("frames_and_tracker",),
 }
 
 
@@ -121,6 +122,35 @@ def test_unmodelled_errors_leave_rho0_unchanged_and_add_bias(quick):
     modelled = frame[frame.truth == "as modelled"]
     both = frame[frame.truth == "both"]
     assert (both.mc_bias_mm.to_numpy() > 3 * modelled.mc_bias_mm.to_numpy()).all()
+
+
+def test_real_chain_judges_both_plans_by_the_cells_rho0_and_monte_carlo(quick):
+    frame = table(quick, "frames_and_tracker")
+    assert list(frame.planned_for) == ["paper assumptions", "real chain"]
+    assert list(frame.planning_scenario) == ["cell_paper_assumptions", "cell"]
+    assert frame.m.nunique() == 1 and frame.mc_note.isna().all()
+    # each plan's own criterion is the one it was planned by; the planner's rho0 and the
+    # objective's agree, and the Monte-Carlo setup's weighted prediction is the objective's
+    paper, chain = frame.iloc[0], frame.iloc[1]
+    assert paper.rho0_planned_mm == pytest.approx(paper.rho0_paper_mm, rel=1e-9)
+    assert chain.rho0_planned_mm == pytest.approx(chain.rho0_mm, rel=1e-9)
+    np.testing.assert_allclose(frame.mc_rho0_mm / frame.mc_ratio, frame.rho0_mm, rtol=1e-9)
+    # each plan is the better one by the criterion it was planned for
+    assert chain.rho0_mm < paper.rho0_mm and paper.rho0_paper_mm < chain.rho0_paper_mm
+    assert frame.mc_ratio.between(0.65, 1.35).all()  # 50 trials, as for Table 1
+    np.testing.assert_allclose(frame.chain_ratio, frame.rho0_mm / frame.rho0_paper_mm)
+    assert paper.mc_vs_paper_plan == 0 and paper.rho0_vs_paper_plan == 0
+
+
+def test_real_chain_verdict_follows_the_monte_carlo_errors(quick, tmp_path):
+    def paper_plan_wins(frame):
+        chain = frame.planned_for == "real chain"
+        frame.loc[chain, ["mc_rho0_mm", "mc_ci_low_mm", "mc_ci_high_mm"]] = 1.0
+
+    assert _verdict(_altered(quick, tmp_path / "a", "frames_and_tracker", lambda f: None),
+                    "(beyond the paper) Planning for the real chain") in (HOLDS, PARTLY)
+    assert _verdict(_altered(quick, tmp_path / "b", "frames_and_tracker", paper_plan_wins),
+                    "(beyond the paper) Planning for the real chain") == FAILS
 
 
 def test_rerunning_an_experiment_reproduces_its_table_timings_aside(quick, tmp_path):
