@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import html
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import pandas as pd
 from testbed.atomic import write_text
 from testbed.campaign import figures
 from testbed.robot.parameter_names import FRAME_NAMES
+from testbed.table_io import read_csv
 
 
 @dataclass(frozen=True)
@@ -26,6 +28,27 @@ class ReportInputs:
     history: pd.DataFrame | None  # time_s, best_rho0_mm
     criteria: dict  # classical criteria of the plan, by name
     contact_sheet: Path | None
+
+
+def report_inputs(folder, summary: dict, scenario, robot) -> ReportInputs:
+    """What the report of a finished campaign's folder shows: the plan, the trials, the identified
+    parameters beside the truth's values (:mod:`testbed.validation.true_values`), the planner's
+    convergence and the contact sheet."""
+    from testbed.estimator.identified_model_reader import read_identified_model
+    from testbed.truth.true_robot import TrueRobot
+    from testbed.validation.true_values import beside_truth
+
+    truth = TrueRobot.read_json(folder.truth, robot)
+    identified = beside_truth(read_identified_model(folder.identified).to_frame(), truth,
+                              scenario, robot)
+    plan_meta = json.loads(folder.plan_json.read_text(encoding="utf-8"))
+    history = None
+    if plan_meta["criterion"] == "rho0":
+        history = pd.DataFrame({"time_s": plan_meta["history"]["time_s"],
+                                "best_rho0_mm": plan_meta["history"]["best"]})
+    sheet = folder.snapshots / "contact_sheet.png"
+    return ReportInputs(summary, read_csv(folder.plan), read_csv(folder.trials), identified,
+                        history, summary["criteria"], sheet if sheet.is_file() else None)
 
 
 def write_report(inputs: ReportInputs, out_dir: Path) -> tuple[Path, Path]:

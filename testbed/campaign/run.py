@@ -13,13 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 import sys
 import time
 import tomllib
 
 import numpy as np
-import pandas as pd
 
 from testbed.atomic import write_csv, write_json, write_text
 from testbed.campaign.config import CampaignConfig, config_toml, load_config
@@ -164,9 +162,12 @@ class Campaign:
 
     def _identify(self):
         from testbed.estimator.identification import identify
+        from testbed.estimator.identified_model import IdentifiedModel
+        from testbed.estimator.identified_model_file import write_identified_model
 
         result = identify(self.folder.measurements, self.scenario, robot=self.robot)
-        write_csv(self.folder.identified, result.to_frame())
+        write_identified_model(self.folder.identified,
+                               IdentifiedModel.of(result, self.scenario, self.robot))
         return {"estimate": result.estimate.tolist(), "iterations": result.iterations,
                 "rms_residual_mm": result.rms_mm}
 
@@ -232,21 +233,10 @@ class Campaign:
     # --- results ------------------------------------------------------------------------------
 
     def _report(self, summary: dict) -> None:
-        from testbed.campaign.report import ReportInputs, write_report
-        from testbed.truth.true_robot import TrueRobot
-        from testbed.validation.true_values import beside_truth
+        from testbed.campaign.report import report_inputs, write_report
 
-        truth = TrueRobot.read_json(self.folder.truth, self.robot)
-        identified = beside_truth(read_csv(self.folder.identified), truth, self.scenario, self.robot)
-        plan_meta = json.loads(self.folder.plan_json.read_text(encoding="utf-8"))
-        history = pd.DataFrame({"time_s": plan_meta["history"]["time_s"],
-                                "best_rho0_mm": plan_meta["history"]["best"]})
-        if plan_meta["criterion"] != "rho0":
-            history = None
-        sheet = self.folder.snapshots / "contact_sheet.png"
-        inputs = ReportInputs(summary, read_csv(self.folder.plan), read_csv(self.folder.trials),
-                              identified, history, summary["criteria"], sheet if sheet.is_file() else None)
-        write_report(inputs, self.folder.root)
+        write_report(report_inputs(self.folder, summary, self.scenario, self.robot),
+                     self.folder.root)
 
     # --- helpers ------------------------------------------------------------------------------
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pandas as pd
 
 from testbed.errors import InputError
 from testbed.estimator.measurement_frame import MeasurementFrame
@@ -105,6 +106,12 @@ class IdentifiedModel:
         return cls(robot, scenario.name, result.parameters, result.estimate, result.std,
                    tuple(stands_for.get(name, name) for name in result.parameters.names),
                    merged, unseen, tracker.frame, *placement)
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per parameter: ``parameter, estimate, std, unit, combination``."""
+        return pd.DataFrame({"parameter": self.parameters.names, "estimate": self.estimate,
+                             "std": self.std, "unit": self.parameters.units,
+                             "combination": self.combinations})
 
     @property
     def robot_label(self) -> str:
