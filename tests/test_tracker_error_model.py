@@ -124,3 +124,16 @@ def _small_values(model, rng):
         else:
             values.append(rng.normal(0, 0.5 if spec.unit == "mm" else 1e-3))
     return np.array(values)
+
+
+def test_a_parameter_set_that_keeps_a_merged_pair_is_refused_naming_the_pair(robot):
+    import dataclasses
+
+    cell = get_scenario("cell")
+    as_given = dataclasses.replace(cell, parameters="geometric12+elastostatic5+base_frame",
+                                   minimal_set=False)
+    with pytest.raises(InputError, match=r"base\.z_mm merges into d1; base\.rot_z_rad merges "
+                                         r"into theta1\).*minimal_set = true"):
+        as_given.validate(robot)
+    kept = dataclasses.replace(as_given, parameters="geometric12+elastostatic5+base.x_mm+base.y_mm")
+    assert kept.validate(robot) is kept  # no merged pair: identified as given
