@@ -5,6 +5,8 @@ element of a list), its defaults (or the instance read over) the values a table 
 field's TOML key is its name unless :func:`toml_key` says otherwise: for an angle users give in
 degrees that the field holds in radians.
 TOML has no null: an optional list field writes None as ``[]`` and reads ``[]`` as None.
+A field that is a tuple of dataclasses is a list of tables, each read into one (every field without
+a default required).
 """
 
 from __future__ import annotations
@@ -125,6 +127,8 @@ def _convert(value, hint, where: str, shown=None):
         elements = [args[0]] * len(value) if ... in args else args
         return tuple(_convert(v, h, f"{where}[{i}]")
                      for i, (v, h) in enumerate(zip(value, elements, strict=True)))
+    if dataclasses.is_dataclass(hint):
+        return _read_record(hint, value, where)
     if hint is float:
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
             raise InputError(f"{where} must be {expected}, got {value!r}")
@@ -134,6 +138,30 @@ def _convert(value, hint, where: str, shown=None):
             raise InputError(f"{where} must be {expected}, got {value!r}")
         return value
     raise TypeError(f"{where}: no TOML reading for a field of type {hint}")
+
+
+def _read_record(cls, table, where: str):
+    """An element of a list of tables (``boxes = [{name = …}]``) as a ``cls``, every key it has
+    no default for required."""
+    if not isinstance(table, dict):
+        raise InputError(f"{where} must be a table, got {table!r}")
+    fields = {_key(f): f for f in dataclasses.fields(cls)}
+    unknown = [key for key in table if key not in fields]
+    missing = [key for key, f in fields.items() if key not in table
+               and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    if unknown or missing:
+        problem = f"unknown key '{unknown[0]}'" if unknown else f"no key '{missing[0]}'"
+        raise InputError(f"{where} has {problem}; its keys are {', '.join(fields)}")
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for key, value in table.items():
+        f = fields[key]
+        value = _convert(value, hints[f.name], f"{where}.{key}")
+        values[f.name] = _map_numbers(value, np.deg2rad) if f.metadata.get(_DEGREES) else value
+    try:
+        return cls(**values)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
 
 
 _WORDS = {float: ("a finite number", "numbers"), int: ("a whole number", "whole numbers"),
@@ -149,6 +177,8 @@ def _describe(hint, plural: bool = False) -> str:
         count = "" if ... in args else f"{len(args)} "
         text = f"list{'s' if plural else ''} of {count}{_describe(args[0], plural=True)}"
         return text if plural else f"a {text}"
+    if dataclasses.is_dataclass(hint):
+        return "tables" if plural else "a table"
     return _WORDS[hint][plural] if hint in _WORDS else str(hint)
 
 
@@ -169,4 +199,6 @@ def _plain(value):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, np.generic):
         return value.item()
+    if dataclasses.is_dataclass(value):
+        return as_table(value)
     return value

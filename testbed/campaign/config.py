@@ -17,13 +17,14 @@ from pathlib import Path
 
 from testbed.errors import InputError
 from testbed.scenario import Scenario, get_scenario
+from testbed.scenario.cell_spec import CellSpec
 from testbed.setting_checks import check_whole, refuse
 from testbed.toml_io import as_table, read_table, read_toml, write_toml_text
 
 DEFAULT_SCENARIO = "combined"  # the card's whole loop: geometry and joint stiffness, loaded poses
 # The scenario's constraints and truth are top-level tables, as users write them (README, "Your own
 # cell, your own tracker"), not [scenario.constraints] and [scenario.truth].
-SCENARIO_TABLES = ("constraints", "truth", "tracker")
+SCENARIO_TABLES = ("constraints", "truth", "tracker", "cell")
 SECTIONS = ("robot", "scenario", *SCENARIO_TABLES, "plan", "validation", "run")
 HEADER = "Resolved configuration of a calibration campaign (python -m testbed.campaign)."
 # Equations per identified parameter of a plan whose m the configuration leaves out (3 a pose): 12
@@ -195,7 +196,11 @@ def merge(config: CampaignConfig, data: dict, source: str = "configuration",
     scenario = config.scenario
     for name in SCENARIO_TABLES:
         if name in data:
-            table = read_table(getattr(scenario, name), data[name], source, name)
+            over = getattr(scenario, name)  # a scenario without a cell gets an empty one
+            table = read_table(CellSpec() if over is None else over, data[name], source, name)
+            if name == "cell" and table.mjcf and not Path(table.mjcf).is_absolute():
+                table = dataclasses.replace(table, mjcf=str(((folder or Path.cwd()) / table.mjcf)
+                                                            .resolve()))
             scenario = dataclasses.replace(scenario, **{name: table})
     if "scenario" in data:
         scenario = read_table(scenario, data["scenario"], source, "scenario", skip=SCENARIO_TABLES)
@@ -216,6 +221,7 @@ def config_toml(config: CampaignConfig) -> str:
     """The configuration as TOML text that :func:`load_config` reads back to ``config``."""
     tables = {"robot": as_table(config.robot),
               "scenario": as_table(config.scenario, skip=SCENARIO_TABLES)}
-    tables |= {name: as_table(getattr(config.scenario, name)) for name in SCENARIO_TABLES}
+    tables |= {name: as_table(getattr(config.scenario, name)) for name in SCENARIO_TABLES
+               if getattr(config.scenario, name) is not None}
     tables |= {name: as_table(getattr(config, name)) for name in ("plan", "validation", "run")}
     return write_toml_text(tables, HEADER)

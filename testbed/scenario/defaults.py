@@ -11,6 +11,7 @@ import numpy as np
 
 from testbed.errors import InputError
 from testbed.robot.wrench import RATED_FORCE_N
+from testbed.scenario.cell_spec import DEFAULT_CELL
 from testbed.scenario.scenario import Scenario
 from testbed.scenario.tracker import TrackerSpec
 from testbed.scenario.truth_spec import TruthSpec
@@ -36,7 +37,8 @@ SCENARIOS: dict[str, Scenario] = {
     ),
     # combined in a real cell (docs/cell.md): the tracker in its own frame, registered roughly,
     # the SMR's centre unknown, the tracker's range-dependent error; every named length and
-    # offset of the robot deviates, and the minimal set decides what is identified
+    # offset of the robot deviates, and the minimal set decides what is identified; the default
+    # cell's table, fence, floor and tracker on its tripod
     "cell": Scenario(
         "cell",
         "geometric12+elastostatic5+base_frame+smr",
@@ -47,6 +49,7 @@ SCENARIOS: dict[str, Scenario] = {
                         registration_std_rad=float(np.deg2rad(0.5)), smr_std_mm=1.0),
         tracker=TrackerSpec(frame="tracker", noise="range"),
         minimal_set=True,
+        cell=DEFAULT_CELL,
     ),
 }
 

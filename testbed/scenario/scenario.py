@@ -11,6 +11,7 @@ import numpy as np
 from testbed.robot.parameters import ParameterSet, parameter_set
 from testbed.robot.wrench import Wrench
 from testbed.scenario import scaling
+from testbed.scenario.cell_spec import CellSpec
 from testbed.scenario.checks import (
     TEST_KEYS,
     check_compliances_loaded,
@@ -70,6 +71,9 @@ class Scenario:
         minimal_set: Identify the minimal identifiable set of ``parameters`` (the rank-revealing
             factorisation keeps the earlier of merging parameters and names the merges) rather
             than ``parameters`` as given, which must then hold no merged pair.
+        cell: The work cell whose collisions, line of sight and SMR acceptance every pose must
+            keep (``[cell]`` in TOML; :mod:`testbed.cell` checks them); None for none, as in the
+            paper's scenarios.
     """
 
     name: str
@@ -83,6 +87,7 @@ class Scenario:
     truth: TruthSpec = field(default_factory=TruthSpec)
     tracker: TrackerSpec = field(default_factory=TrackerSpec)
     minimal_set: bool = False
+    cell: CellSpec | None = None
 
     def __post_init__(self) -> None:
         params = check_parameter_set("[scenario] parameters", self.parameters)

@@ -63,6 +63,8 @@ class TrackerSpec:
         transverse_sigma_mm_per_m: Growth of σ_transverse with range, in [mm/m].
         acceptance_half_angle_deg: The SMR's acceptance half-angle, in (0, 90] [deg].
         smr_axis: The SMR's opening axis in the tool frame (normalised when built).
+        elevation_range_deg: The tracker's elevation range (lowest, highest) of the beam above
+            its own x-y plane, in [-90, 90] [deg]; None (``[]`` in TOML) for no limit.
     """
 
     frame: str = "base"
@@ -76,6 +78,7 @@ class TrackerSpec:
     transverse_sigma_mm_per_m: float = 0.003
     acceptance_half_angle_deg: float = 30.0
     smr_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    elevation_range_deg: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.frame not in FRAMES:
@@ -103,6 +106,13 @@ class TrackerSpec:
             refuse("[tracker] smr_axis", self.smr_axis, "is the zero vector",
                    "give a direction, e.g. [1, 0, 0]")
         object.__setattr__(self, "smr_axis", tuple(float(v) for v in axis / np.linalg.norm(axis)))
+        if self.elevation_range_deg is not None:
+            low, high = check_reals("[tracker] elevation_range_deg", self.elevation_range_deg, 2,
+                                    "deg", "give the lowest and highest elevation, or [] for none")
+            if not -90.0 <= low < high <= 90.0:
+                refuse("[tracker] elevation_range_deg", self.elevation_range_deg,
+                       "must be [low, high] with -90 <= low < high <= 90 [deg]",
+                       "give the tracker's elevation range, or [] for none")
 
     @property
     def in_tracker_frame(self) -> bool:
