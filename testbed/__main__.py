@@ -18,6 +18,7 @@ COMMANDS = {
     "plan": "choose measurement poses (and loads) with one of the planners",
     "render": "render the poses of a plan offscreen to PNG files and a contact sheet",
     "parameters": "list the parameters, the minimal identifiable set and what merges into what",
+    "check": "check every pose of a plan against the work cell: collisions, line of sight, SMR angle",
 }
 
 

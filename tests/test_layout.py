@@ -18,10 +18,14 @@ PACKAGE = Path(__file__).resolve().parent.parent / "testbed"
 DOWNSTREAM = ("testbed.validation", "testbed.campaign", "testbed.cli", "testbed.bench")
 FORBIDDEN: dict[str, tuple[str, ...]] = {
     # the shared description both engines read: knows neither side
-    "testbed.robot": ("testbed.truth", "testbed.estimator", "testbed.criteria", "testbed.planning")
-    + DOWNSTREAM,
-    "testbed.scenario": ("testbed.truth", "testbed.estimator", "testbed.criteria", "testbed.planning")
-    + DOWNSTREAM,
+    "testbed.robot": ("testbed.truth", "testbed.estimator", "testbed.criteria", "testbed.planning",
+                      "testbed.cell") + DOWNSTREAM,
+    "testbed.scenario": ("testbed.truth", "testbed.estimator", "testbed.criteria", "testbed.planning",
+                         "testbed.cell") + DOWNSTREAM,
+    # the work cell in MuJoCo: reads the robot and the scenario only, so that the planners may use
+    # it without the truth (and the truth without the estimator)
+    "testbed.cell": ("testbed.truth", "testbed.estimator", "testbed.criteria", "testbed.planning",
+                     "testbed.rendering", "testbed.executors") + DOWNSTREAM,
     # the wall: the estimator side never sees the truth
     "testbed.estimator": ("testbed.truth", "testbed.criteria", "testbed.planning") + DOWNSTREAM,
     "testbed.criteria": ("testbed.truth", "testbed.planning") + DOWNSTREAM,
@@ -111,6 +115,15 @@ def test_truth_may_read_the_model_file_but_not_the_estimator():
     path = PACKAGE / "truth" / "probe.py"
     assert not violations(path, "from testbed.robot.robot_model import load_robot\n")
     assert violations(path, "from testbed.estimator.serial_chain import SerialChain\n")
+
+
+def test_the_cell_may_read_the_robot_and_the_scenario_but_neither_side():
+    path = PACKAGE / "cell" / "probe.py"
+    assert not violations(path, "from testbed.robot.robot_model import load_robot\n"
+                                "from testbed.scenario.cell_spec import CellSpec\n")
+    assert violations(path, "from testbed.truth.true_robot import TrueRobot\n")
+    assert violations(path, "from testbed.estimator.serial_chain import SerialChain\n")
+    assert violations(PACKAGE / "scenario" / "probe.py", "from testbed.cell import CellModel\n")
 
 
 def test_the_scenario_may_import_only_the_minimal_set_from_the_estimator():

@@ -12,6 +12,7 @@ TOPICS = {
     "measure": "loaded measurements per second: static solve and physics settle (one core)",
     "criterion": "rho0 evaluations per second and a 1,000-trial Monte-Carlo validation",
     "planners": "every planner on the geometric scenario next to Wu et al.'s Tables 1-3",
+    "cell": "cell checks (collisions, line of sight, SMR acceptance) per second, one core and threads",
 }
 
 

@@ -6,6 +6,8 @@ Every command line of the testbed (``python -m testbed …``, ``python -m testbe
 
 ====  ==========================================================================================
 0     success
+1     what a command checks does not hold: a pose of ``check`` violates the work cell's
+      constraints, the rank of ``parameters`` has no clear gap
 2     the input or the machine is at fault: a :class:`~testbed.errors.TestbedError` (bad file,
       setting, argument, unreachable cluster, lost worker) or an ``OSError`` (full disk, read-only
       or missing folder, a folder where a file is meant); argparse's own usage errors are 2 too
@@ -38,6 +40,7 @@ import warnings
 
 from testbed.errors import TestbedError
 
+CHECK_FAILED = 1
 INPUT_FAULT = 2
 INTERNAL_ERROR = 70
 INTERRUPTED = 128 + signal.SIGINT

@@ -25,9 +25,11 @@ from testbed.setting_checks import check_real, check_reals, refuse
 from testbed.toml_io import toml_key
 
 
-def _check_name(kind: str, name) -> None:
+def _key(kind: str, name) -> str:
+    """How messages name an obstacle's keys (``box 'table'``), after checking its name."""
     if not isinstance(name, str) or not name.strip():
         refuse(f"{kind} name", name, "must be a non-empty string", "name the obstacle, e.g. 'table'")
+    return f"{kind} '{name}'"
 
 
 @dataclass(frozen=True)
@@ -49,8 +51,7 @@ class Box:
         default=(0.0, 0.0, 0.0), metadata=toml_key("rotation_deg", degrees=True))
 
     def __post_init__(self) -> None:
-        _check_name("box", self.name)
-        key = f"box '{self.name}'"
+        key = _key("box", self.name)
         check_reals(f"{key} centre_mm", self.centre_mm, 3, "mm", "give the centre [x, y, z]")
         sizes = check_reals(f"{key} half_size_mm", self.half_size_mm, 3, "mm",
                             "give the half-sizes [hx, hy, hz]")
@@ -83,8 +84,7 @@ class Cylinder:
     z_range_mm: tuple[float, float]
 
     def __post_init__(self) -> None:
-        _check_name("cylinder", self.name)
-        key = f"cylinder '{self.name}'"
+        key = _key("cylinder", self.name)
         check_reals(f"{key} centre_xy_mm", self.centre_xy_mm, 2, "mm", "give the axis' [x, y]")
         check_real(f"{key} radius_mm", self.radius_mm, 0.0, low_open=True, unit="mm",
                    fix="give the cylinder's radius")
@@ -110,8 +110,7 @@ class Sphere:
     radius_mm: float
 
     def __post_init__(self) -> None:
-        _check_name("sphere", self.name)
-        key = f"sphere '{self.name}'"
+        key = _key("sphere", self.name)
         check_reals(f"{key} centre_mm", self.centre_mm, 3, "mm", "give the centre [x, y, z]")
         check_real(f"{key} radius_mm", self.radius_mm, 0.0, low_open=True, unit="mm",
                    fix="give the sphere's radius")
