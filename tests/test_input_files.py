@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from testbed.cli import identify, measure, render, validate
+from testbed.cli import check, identify, measure, render, validate
 from testbed.errors import InputError
 from testbed.estimator.identification import read_measurements
 from testbed.experiment_set import ExperimentSet
@@ -129,6 +129,7 @@ PLAN_COMMANDS = {
     "validate": (validate, ["--scenario", "geometric", "--seed", "0", "--trials", "2",
                             "--out", "{out}/mc.csv"]),
     "render": (render, ["--out", "{out}/snapshots"]),
+    "check": (check, ["--scenario", "cell"]),
 }
 
 

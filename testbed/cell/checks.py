@@ -141,7 +141,8 @@ def _beam_placement(cell: CellModel, smr_m: np.ndarray):
     (N,) [m]: from the tracker head to ``beam_standoff_mm`` short of the SMR."""
     beam = smr_m - cell.head_m
     length = np.linalg.norm(beam, axis=1)
-    u = beam / np.maximum(length, _TINY_M)[:, None]
+    # an SMR at the pivot itself (the tool inside the head, which C5 refuses) gets a vertical beam
+    u = np.where(length[:, None] > _TINY_M, beam / np.maximum(length, _TINY_M)[:, None], [0, 0, 1.0])
     half = np.maximum((length - cell.cell.beam_standoff_mm / MM_PER_M) / 2, _TINY_M)
     helper = np.where(np.abs(u[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
     x = np.cross(helper, u)
