@@ -176,11 +176,12 @@ def registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:
         merged = [line for line in merges if line.startswith(f"{name} merges into")]
         found = identified[identified["parameter"] == name]
         if found.empty:
-            rows.append((name, merged[0] if merged else "not identified", "", "", ""))
+            rows.append((name.rsplit("_", 1)[0], merged[0] if merged else "not identified", "",
+                         "", ""))
             continue
         scale = 1.0 if name.endswith("_mm") else float(np.rad2deg(1.0))
         estimate, std, truth = (float(found[c].iloc[0]) * scale for c in ("estimate", "std", "truth"))
-        rows.append((name, f"{estimate:.4f} ± {2 * std:.4f}", f"{truth:.4f}",
+        rows.append((name.rsplit("_", 1)[0], f"{estimate:.4f} ± {2 * std:.4f}", f"{truth:.4f}",
                      f"{estimate - truth:+.4f}", "mm" if scale == 1.0 else "deg"))
     if all(name not in set(identified["parameter"]) for name in FRAME_NAMES):
         return None

@@ -141,6 +141,14 @@ class CellModel:
                         f"move it clear of the base")
 
 
-@functools.lru_cache(maxsize=8)
 def _cached(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> CellModel:
-    return CellModel.build(robot, cell, tracker)
+    """Keyed by the robot's file: a worker process receives its own unpickled copy of the robot
+    with every task, and a key by object would compile the scene again each time."""
+    return _cached_of_file(robot.mjcf_path, cell, tracker)
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_of_file(path, cell: CellSpec, tracker: TrackerSpec) -> CellModel:
+    from testbed.robot.robot_model import load_robot
+
+    return CellModel.build(load_robot(path), cell, tracker)

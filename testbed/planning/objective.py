@@ -53,6 +53,11 @@ class Objective:
         self.test_b = observation_matrix(test_pose, problem.test_wrench, self.parameters)
         c = problem.constraints
         self._cos_tilt = float(np.cos(np.deg2rad(c.max_tool_tilt_deg)))
+        self._acceptance = None  # C7 in a cell: smooth and analytic, so the descent sees it
+        if problem.workcell.has_cell:
+            tracker = problem.scenario.tracker
+            self._acceptance = (float(np.cos(np.deg2rad(tracker.acceptance_half_angle_deg))),
+                                np.asarray(tracker.smr_axis), tracker.head_mm)
         self._box = None
         if c.workspace_box_mm is not None:
             self._box = tuple(np.asarray(b, dtype=float) for b in c.workspace_box_mm)
@@ -212,6 +217,10 @@ class Objective:
                 g += [smr[:, axis] - hi[axis], lo[axis] - smr[:, axis]]
                 dg += [v[:, :, axis], -v[:, :, axis]]
                 scales += [LENGTH_SCALE_MM, LENGTH_SCALE_MM]
+        if self._acceptance is not None:
+            cos_half, axis, head = self._acceptance
+            g.append(cos_half - _incidence_cosine(pose, axis, head, v, w, dg))
+            scales.append(TILT_SCALE)
         g = np.stack(g, -1)
         dg = np.stack(dg, -2)  # (N, n_g, n)
         scales = np.asarray(scales)
@@ -243,3 +252,20 @@ class Objective:
             feasible &= (force >= low) | ((not self.problem.loads_required) & (force == 0.0))
         return (pen.reshape(n, m).sum(-1), dpen_q.reshape(n, m, -1), dpen_f.reshape(n, m),
                 feasible.reshape(n, m).all(-1))
+
+
+def _incidence_cosine(pose, axis, head_mm, v, w, dg):
+    """cos of the angle between the SMR's opening axis and the beam to the tracker head, shape (N,);
+    appends its negated derivative d(-cos)/dq (N, n) to ``dg``.
+
+    With a = R_tool axis and u = (h − p)/|h − p|: da/dq_k = w_k × a, du/dq_k = −(I − u uᵀ) v_k / r.
+    """
+    a = pose.tool_rotation @ axis
+    beam = head_mm - pose.point("smr")
+    r = np.linalg.norm(beam, axis=-1)
+    u = beam / r[:, None]
+    along = np.einsum("nkc,nc->nk", v, u)
+    dcos = (np.einsum("nkc,nc->nk", np.cross(w, a[:, None, :]), u)
+            - (np.einsum("nkc,nc->nk", v, a) - along * np.sum(a * u, -1)[:, None]) / r[:, None])
+    dg.append(-dcos)
+    return np.sum(a * u, axis=-1)

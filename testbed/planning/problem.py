@@ -124,7 +124,8 @@ class PlanningProblem:
 
     @functools.cached_property
     def workcell(self) -> WorkCell:
-        return WorkCell(self.robot, self.chain, self.constraints, self.scenario.loads_required)
+        return WorkCell(self.robot, self.chain, self.constraints, self.scenario.loads_required,
+                        self.scenario.cell, self.scenario.tracker if self.scenario.cell else None)
 
     @property
     def loaded(self) -> bool:

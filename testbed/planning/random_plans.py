@@ -39,7 +39,8 @@ def random_plans(scenario: Scenario | str, m: int, n: int, rng: np.random.Genera
     scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
     robot = robot or load_robot()
     model = EstimatorModel.nominal(scenario.parameters_for(robot), robot)
-    cell = WorkCell(robot, model.chain, scenario.constraints_for(robot), scenario.loads_required)
+    cell = WorkCell(robot, model.chain, scenario.constraints_for(robot), scenario.loads_required,
+                    scenario.cell, scenario.tracker if scenario.cell else None)
     count = n * m
     if not scenario.loaded:
         loaded = np.zeros(count, dtype=bool)

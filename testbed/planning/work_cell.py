@@ -8,30 +8,62 @@ Every constraint is written g ≤ 0 so that planners can use the values (and a m
   hanging mass can pull on the SMR): ``cos(tilt_max) - (-z_tool · e_z)`` (dimensionless); it binds on
   loaded experiments, or on all of them when the scenario requires loads;
 - C4 SMR height ``z_min - z`` and distance from the A1 axis ``r_min - r`` [mm], and an optional box.
+
+In a scenario with a cell (``[cell]``, docs/cell.md), a pose must also keep C5 (no collision),
+C6 (the tracker sees the SMR) and C7 (the beam inside the SMR's acceptance), which MuJoCo checks
+(:mod:`testbed.cell`): :meth:`WorkCell.is_feasible` asks it about the poses that pass C1-C4, so
+the analytic constraints screen first and MuJoCo sees only the candidates.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from testbed.errors import PlanningError
 from testbed.estimator.serial_chain import SerialChain
+from testbed.planning.aiming import aim_wrist
 from testbed.robot.robot_model import RobotModel
 from testbed.scenario import Constraints
+from testbed.scenario.cell_spec import CellSpec
+from testbed.scenario.tracker import TrackerSpec
 
 LOAD_EPS_N = 1e-9  # a force below this counts as no load
 
 
 @dataclass(frozen=True)
 class WorkCell:
-    """The constraints of one scenario bound to a robot and the estimator's chain."""
+    """The constraints of one scenario bound to a robot and the estimator's chain.
+
+    Attributes:
+        cell: The scenario's MuJoCo cell (C5-C7), or None.
+        tracker: The scenario's tracker (where the beam starts, the SMR's acceptance), with a cell.
+    """
 
     robot: RobotModel
     chain: SerialChain
     constraints: Constraints
     loads_required: bool = False
+    cell: CellSpec | None = None
+    tracker: TrackerSpec | None = None
+
+    @property
+    def has_cell(self) -> bool:
+        return self.cell is not None
+
+    def cell_feasible(self, q_rad: np.ndarray) -> np.ndarray:
+        """Whether each configuration (..., n) keeps C5-C7 in the cell, shape (...); all True
+        without a cell."""
+        q = np.asarray(q_rad, dtype=float)
+        if self.cell is None:
+            return np.ones(q.shape[:-1], dtype=bool)
+        flat = q.reshape(-1, q.shape[-1])
+        if not len(flat):
+            return np.ones(q.shape[:-1], dtype=bool)
+        return _checker(self.robot, self.cell, self.tracker).check(flat).feasible.reshape(
+            q.shape[:-1])
 
     def constraint_values(self, q_rad: np.ndarray, force_N: np.ndarray | None = None):
         """All constraint values g (feasible where every g ≤ 0), shape (..., n_g).
@@ -58,15 +90,44 @@ class WorkCell:
         tilt = np.cos(np.deg2rad(c.max_tool_tilt_deg)) - downward
         binds = np.ones_like(magnitude, dtype=bool) if self.loads_required else magnitude > LOAD_EPS_N
         parts.append(np.where(binds, tilt, -1.0)[..., None])
+        if self.cell is not None:
+            parts.append(self._acceptance_values(pose, smr))
+        return np.concatenate(parts, axis=-1)
+
+    def _acceptance_values(self, pose, smr: np.ndarray) -> np.ndarray:
+        """C7 in the chain, as cosines: cos(half-angle) − cos(incidence) and, with an elevation
+        range, its two ends against the beam's elevation (sines), shape (..., 1 or 3).
+
+        MuJoCo checks C7 too; this screen, from the same nominal geometry, spares it the ~93 % of
+        random poses whose SMR faces away (a 30° cone is 7 % of the sphere)."""
+        tracker = self.tracker
+        beam = tracker.head_mm - smr
+        beam = beam / np.linalg.norm(beam, axis=-1, keepdims=True)
+        opening = pose.tool_rotation @ np.asarray(tracker.smr_axis)
+        cos_half = np.cos(np.deg2rad(tracker.acceptance_half_angle_deg))
+        parts = [(cos_half - np.sum(opening * beam, axis=-1))[..., None]]
+        if tracker.elevation_range_deg:
+            low, high = np.sin(np.deg2rad(tracker.elevation_range_deg))
+            up = -(beam @ tracker.rotation)[..., 2]  # the beam from the head, in tracker axes
+            parts.append(np.stack([low - up, up - high], axis=-1))
         return np.concatenate(parts, axis=-1)
 
     def is_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None, tol: float = 0.0):
-        """Whether each experiment satisfies every constraint, shape (...)."""
-        return np.all(self.constraint_values(q_rad, force_N) <= tol, axis=-1)
+        """Whether each experiment satisfies every constraint (C5-C7 too, with a cell), shape (...)."""
+        ok = np.all(self.constraint_values(q_rad, force_N) <= tol, axis=-1)
+        if self.cell is not None and np.any(ok):
+            q = np.broadcast_to(np.asarray(q_rad, dtype=float), ok.shape + (self.robot.n_joints,))
+            ok = ok.copy()
+            ok[ok] = self.cell_feasible(q[ok])
+        return ok
 
     def sample_configurations(self, rng: np.random.Generator, n: int, loaded: bool = False,
                               max_draws: int = 2_000_000) -> np.ndarray:
         """``n`` feasible configurations drawn uniformly (by rejection), shape (n, n_joints), in [rad].
+
+        In a cell, the wrist's last joints are drawn in the windows where the tool hangs (loaded)
+        and the SMR faces the tracker (:func:`~testbed.planning.aiming.aim_wrist`), the others
+        uniformly.
 
         Args:
             loaded: Sample configurations where C3 binds (tool axis near the downward vertical).
@@ -87,6 +148,25 @@ class WorkCell:
                     f"pose; relax the SMR height/radius, the workspace box or the tool tilt"
                 )
             q = self.robot.random_configurations(rng, batch)
+            if self.cell is not None:  # the wrist turned to face the right way (planning.aiming)
+                tilt = self.constraints.max_tool_tilt_deg if force is not None else None
+                q = aim_wrist(self.chain, q, self.tracker, tilt,
+                              (self.robot.lower_rad, self.robot.upper_rad), rng)
             drawn += batch
             out.append(q[self.is_feasible(q, force)])
         return np.concatenate(out)[:n]
+
+
+def _checker(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec):
+    """One single-threaded checker per robot file and cell in each process (planner workers
+    build their own: a checker holds MuJoCo data, which is not sent between processes). Keyed by
+    the file, since every task a worker receives brings its own unpickled copy of the robot."""
+    return _checker_of_file(robot.mjcf_path, cell, tracker)
+
+
+@functools.lru_cache(maxsize=8)
+def _checker_of_file(path, cell: CellSpec, tracker: TrackerSpec):
+    from testbed.cell import CellChecker, CellModel
+    from testbed.robot.robot_model import load_robot
+
+    return CellChecker(CellModel.build(load_robot(path), cell, tracker))

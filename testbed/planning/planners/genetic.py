@@ -137,7 +137,8 @@ def genetic_task(task) -> GeneticRun:
                             problem.min_force_N, problem.max_force_N)
             if not problem.loads_required:
                 new_f = np.where(child_f == 0.0, 0.0, new_f)
-        keep = mutate & problem.is_feasible(new_q, new_f)
+        keep = mutate.copy()  # only a mutated experiment needs checking (MuJoCo's C5-C7 cost)
+        keep[mutate] = problem.is_feasible(new_q[mutate], new_f[mutate])
         child_q = np.where(keep[..., None], new_q, child_q)
         child_f = np.where(keep, new_f, child_f)
         if duplicate:

@@ -11,7 +11,11 @@ together by projected Adam on f = log ρ0² + w·penalty with the analytic gradi
   the start cost 5 % of ρ0 at m = 12);
 - the step size decays on a cosine schedule over a fixed number of iterations;
 - each start keeps the best *feasible* plan it visited (its start is feasible, so there is one):
-  every returned plan satisfies all constraints exactly, without a separate repair step.
+  every returned plan satisfies all constraints exactly, without a separate repair step. In a
+  cell, C7 (the SMR facing the tracker) is part of the penalty, and every ``CELL_CHECK_EVERY``
+  steps MuJoCo checks each pose (C5-C7): a pose it refuses goes back to its value in the start's
+  best plan, so the iterate is feasible again and the search goes on from there, and only such
+  checked plans can become the best (pose-wise repair, as the GA reverts a mutated experiment).
 
 The log makes the search scale-free: ρ0² spans orders of magnitude between starts.
 """
@@ -35,6 +39,8 @@ from testbed.planning.planners.planner import (
     task_sizes,
 )
 from testbed.setting_checks import check_real, check_whole
+
+CELL_CHECK_EVERY = 10  # steps between MuJoCo's checks and repairs of every pose, in a cell
 
 
 @dataclass(frozen=True)
@@ -86,11 +92,16 @@ def descend(problem, q_rad: np.ndarray, force_N: np.ndarray, descent: Descent):
     moments = [np.zeros_like(q), np.zeros_like(q), np.zeros_like(s), np.zeros_like(s)]
     beta1, beta2, eps = 0.9, 0.999, 1e-12
     n = descent.iterations
+    in_cell = problem.workcell.has_cell
     for it in range(n + 1):
         frac = it / max(n, 1)
         weight = descent.penalty_start * (descent.penalty_end / descent.penalty_start) ** frac
+        checked = in_cell and (it % CELL_CHECK_EVERY == 0 or it == n)
+        if checked and it > 0:  # repair: a pose MuJoCo refuses goes back to the best plan's
+            ok = problem.is_feasible(q, s * f_max)
+            q, s = np.where(ok[..., None], q, best_q), np.where(ok, s, best_s)
         _, dq, ds, rho2, feasible = objective.search_terms(q, s * f_max, weight)
-        better = feasible & (rho2 < best)
+        better = feasible & (rho2 < best) & (checked or not in_cell)
         best = np.where(better, rho2, best)
         best_q[better], best_s[better] = q[better], s[better]
         if it == n:
