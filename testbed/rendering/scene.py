@@ -24,6 +24,7 @@ MARKER_RADIUS_M = 0.07
 SMR_HALO_RADIUS_M = 0.045  # the 19 mm SMR is a few pixels wide in a whole-robot view
 FRAME_MARGIN_M = 0.35  # framed beyond the link origins: links are ~0.4 m wide
 SCENE_FILE = "scene.xml"  # menagerie's scene beside the model file
+FLOOR = "testbed_floor"  # the floor's texture, material and (in a scene of its own) geom
 
 
 @dataclass(frozen=True)
@@ -52,21 +53,27 @@ def scene_spec(robot: RobotModel) -> mujoco.MjSpec:
     if scene.is_file() and robot.mjcf_path.name in _included_files(scene):
         return mujoco.MjSpec.from_file(str(scene))
     spec = robot.spec()
+    spec.worldbody.add_geom(name=FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
+                            material=FLOOR)
+    add_floor_and_lights(spec, robot)
+    return spec
+
+
+def add_floor_and_lights(spec: mujoco.MjSpec, robot: RobotModel) -> None:
+    """Add the floor's material (``FLOOR``, for a plane geom to use) and two lights, sized to the
+    robot's reach."""
     reach_m = robot.reach_mm / 1000.0
     # the floor of menagerie's scenes: a checker whose edges show distances and depth
-    spec.add_texture(name="testbed_floor", type=mujoco.mjtTexture.mjTEXTURE_2D,
+    spec.add_texture(name=FLOOR, type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, mark=mujoco.mjtMark.mjMARK_EDGE,
                      rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3], markrgb=[0.8, 0.8, 0.8],
                      width=300, height=300)
-    floor = spec.add_material(name="testbed_floor", texrepeat=[5, 5], texuniform=True)
-    floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "testbed_floor"
-    spec.worldbody.add_geom(name="testbed_floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
-                            size=[0, 0, 0.05], material="testbed_floor")
+    floor = spec.add_material(name=FLOOR, texrepeat=[5, 5], texuniform=True)
+    floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = FLOOR
     spec.worldbody.add_light(pos=[0, 0, 2 * reach_m], dir=[0, 0, -1],
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
     spec.worldbody.add_light(pos=[reach_m, -reach_m, 1.5 * reach_m], dir=[-0.5, 0.5, -0.7],
                              diffuse=[0.4, 0.4, 0.4])
-    return spec
 
 
 def _included_files(scene: Path) -> set[str]:

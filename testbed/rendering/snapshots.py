@@ -56,14 +56,17 @@ class SnapshotRenderer:
         robot: The robot (default: the KR 270); its scene is :func:`scene_spec`'s.
         view: The camera angles and margin.
         scene_path: A scene file to draw instead of the robot's (the robot still sets the sizes).
+        spec: A scene to draw instead of the robot's, its joints first in ``qpos`` (a work cell).
     """
 
     def __init__(self, width: int = 640, height: int = 480, robot: RobotModel | None = None,
-                 view: View = View(), scene_path: Path | None = None):
+                 view: View = View(), scene_path: Path | None = None,
+                 spec: mujoco.MjSpec | None = None):
         if width < 16 or height < 16:
             raise InputError(f"image size {width} x {height} px is too small; use at least 16 x 16")
         robot = robot or load_robot()
-        spec = scene_spec(robot) if scene_path is None else mujoco.MjSpec.from_file(str(scene_path))
+        if spec is None:
+            spec = scene_spec(robot) if scene_path is None else mujoco.MjSpec.from_file(str(scene_path))
         self.sizes = Sizes.of(robot)
         spec.visual.global_.offwidth = max(width, spec.visual.global_.offwidth)
         spec.visual.global_.offheight = max(height, spec.visual.global_.offheight)
@@ -96,7 +99,7 @@ class SnapshotRenderer:
 
     def smr_position_m(self, q_rad: np.ndarray) -> np.ndarray:
         """SMR centre of the nominal model at ``q_rad`` (n,), base frame, shape (3,), in [m]."""
-        self.data.qpos[:] = q_rad
+        self.data.qpos[: len(q_rad)] = q_rad
         mujoco.mj_kinematics(self.model, self.data)
         return self.data.site_xpos[self._smr].copy()
 
@@ -118,26 +121,38 @@ class SnapshotRenderer:
         """
         if not self.available:
             return None
+        smr = self.smr_position_m(q_rad)
+        self._update_scene(q_rad, self._camera(smr, marker_m, force_N), geomgroups)
+        self._add_overlays(smr, force_N, marker_m, smr_halo and (geomgroups is None or 2 in geomgroups))
+        return self._pixels()
+
+    def _update_scene(self, q_rad, camera: mujoco.MjvCamera,
+                      geomgroups: tuple[int, ...] | None) -> None:
+        """Pose the model and fill the scene as ``camera`` sees it, before any overlay."""
         self._context.make_current()  # another renderer may have taken the thread's context
-        self.data.qpos[:] = q_rad
+        self.data.qpos[: len(q_rad)] = q_rad
         mujoco.mj_forward(self.model, self.data)
-        smr = self.data.site_xpos[self._smr].copy()
         option = mujoco.MjvOption()  # groups 0-2 shown: the floor, the robot, the SMR site
         if geomgroups is not None:
             option.geomgroup[:] = [int(g in geomgroups) for g in range(len(option.geomgroup))]
             option.sitegroup[:] = option.geomgroup
-        camera = self._camera(smr, marker_m, force_N)
         # One update leaves the shadows fitted to the previous update's camera (the first image
         # after a pose change differed from the next); a second makes each image its pose's alone.
         for _ in range(2):
             mujoco.mjv_updateScene(self.model, self.data, option, None, camera,
                                    mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+
+    def _add_overlays(self, smr_m, force_N, marker_m, smr_halo: bool) -> None:
+        """The test-pose marker, the SMR's halo and the load arrow (see :meth:`render`)."""
         if marker_m is not None:
             self._add_sphere(marker_m, self.sizes.marker_radius_m, MARKER_RGBA)
-        if smr_halo and (geomgroups is None or 2 in geomgroups):
-            self._add_sphere(smr, self.sizes.smr_halo_radius_m, SMR_HALO_RGBA)
+        if smr_halo:
+            self._add_sphere(smr_m, self.sizes.smr_halo_radius_m, SMR_HALO_RGBA)
         if force_N is not None and np.linalg.norm(force_N) > 0:
-            self._add_arrow(smr, smr + np.asarray(force_N, dtype=float) * self.sizes.arrow_m_per_N)
+            self._add_arrow(smr_m, smr_m + np.asarray(force_N, dtype=float) * self.sizes.arrow_m_per_N)
+
+    def _pixels(self) -> np.ndarray:
+        """The scene with its overlays rendered, shape (height, width, 3) uint8 RGB, top row first."""
         viewport = mujoco.MjrRect(0, 0, self.width, self.height)
         mujoco.mjr_render(viewport, self._scene, self._mjr)
         rgb = np.empty((self.height, self.width, 3), dtype=np.uint8)
