@@ -217,16 +217,11 @@ class Campaign:
     def _render(self):
         if not self.render:
             return {"rendered": 0}
-        from testbed.rendering.images import contact_sheet
-        from testbed.rendering.snapshots import render_experiments
+        from testbed.rendering.plan_snapshots import render_plan
 
-        experiments = self._experiments()
-        paths = render_experiments(experiments, self.folder.snapshots,
-                                   test_pose_q_rad=self.scenario.test_pose_rad_for(self.robot),
-                                   width=SNAPSHOT_SIZE[0], height=SNAPSHOT_SIZE[1], robot=self.robot)
-        if paths:
-            contact_sheet(paths, self.folder.snapshots / "contact_sheet.png")
-        else:
+        paths = render_plan(self._experiments(), self.folder.snapshots, self.scenario, self.robot,
+                            *SNAPSHOT_SIZE)
+        if not paths:
             self._say("no offscreen rendering back-end: the report goes without snapshots")
         return {"rendered": len(paths)}
 

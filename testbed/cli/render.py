@@ -1,4 +1,5 @@
-"""``python -m testbed render --plan plan.csv --out DIR``: a PNG per pose and a contact sheet."""
+"""``python -m testbed render --plan plan.csv --out DIR [--scenario cell]``: a PNG per pose and a
+contact sheet; in a scenario's work cell, each pose beside the tracker's view of it."""
 
 from __future__ import annotations
 
@@ -11,8 +12,6 @@ from testbed.cli.options import add_robot, add_table
 from testbed.cli.outputs import check_output_folder
 from testbed.errors import InputError
 
-SHEET_NAME = "contact_sheet.png"
-
 
 @reports_errors
 def main(argv: list[str] | None = None) -> int:
@@ -20,35 +19,41 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m testbed render",
         description="Render the poses of a plan offscreen (MuJoCo, nominal model): pose_NN.png per "
                     "experiment, with the SMR, a marker at the test pose's SMR and the load as an "
-                    f"arrow, and {SHEET_NAME} tiling them.",
+                    "arrow, and contact_sheet.png tiling them; in a --scenario's work cell (cell), "
+                    "with the tracker's beam, beside the tracker's view.",
     )
     add_robot(parser)
     add_table(parser, "--plan", "plan")
     parser.add_argument("--out", required=True, type=Path, help="output folder")
     parser.add_argument("--width", type=int, default=640, help="image width [px] (default 640)")
     parser.add_argument("--height", type=int, default=480, help="image height [px] (default 480)")
-    parser.add_argument("--columns", type=int, default=4, help="contact sheet columns (default 4)")
+    parser.add_argument("--scenario", default="geometric",
+                        help="the scenario whose test pose is marked and whose work cell, if it "
+                             "has one (cell), is drawn (default geometric)")
+    parser.add_argument("--columns", type=int, default=None,
+                        help="poses per row of the contact sheet (default 4; 2 in a work cell)")
     parser.add_argument("--no-test-marker", action="store_true",
                         help="do not mark the SMR position of the test pose (the robot file's "
                         "'test' keyframe, else the scenarios' q0)")
     args = parser.parse_args(argv)
 
     from testbed.experiment_set import ExperimentSet
-    from testbed.rendering.images import contact_sheet
-    from testbed.rendering.snapshots import render_experiments
+    from testbed.rendering.plan_snapshots import SHEET_NAME, render_plan
     from testbed.robot.robot_model import load_robot
+    from testbed.scenario import get_scenario
 
     robot = load_robot(args.robot)
+    scenario = get_scenario(args.scenario)
     check_output_folder("--out", args.out)
-    if args.columns < 1:
+    if args.columns is not None and args.columns < 1:
         raise InputError(f"--columns must be at least 1, got {args.columns}")
     experiments = ExperimentSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
-    paths = render_experiments(experiments, args.out, width=args.width, height=args.height,
-                               show_test_marker=not args.no_test_marker, robot=robot)
+    paths = render_plan(experiments, args.out, scenario, robot, args.width, args.height,
+                        show_test_marker=not args.no_test_marker, poses_per_row=args.columns)
     if not paths:
         print("error: no images written: no offscreen OpenGL back-end works here (the warning "
               "above says why and how to get one)", file=sys.stderr)
         return 2
-    sheet = contact_sheet(paths, args.out / SHEET_NAME, columns=args.columns)
-    print(f"wrote {len(paths)} pose images to {args.out} and the contact sheet {sheet}")
+    print(f"wrote {len(paths)} pose images to {args.out} and the contact sheet "
+          f"{args.out / SHEET_NAME}")
     return 0

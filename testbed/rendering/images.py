@@ -10,6 +10,9 @@ import numpy as np
 from testbed.atomic import atomic_path
 from testbed.errors import InputError
 
+HOLDS_RGB = (90, 230, 90)
+FAILS_RGB = (255, 70, 70)
+
 
 def contact_sheet(paths: list[Path], out_path: str | Path, columns: int = 4) -> Path | None:
     """Tile images (all of one size) into a grid, row by row, black where the last row is short.
@@ -50,13 +53,36 @@ def label(rgb: np.ndarray, title: str, q_table, force_N, moment_Nm, unit: str = 
         lines.append("M = (" + ", ".join(f"{v:.0f}" for v in moment_Nm) + ") N*m")
     if len(lines) == 1:
         lines.append("no load")
-    scale = rgb.shape[1] / 1000.0
-    line_px = max(12, int(30 * scale))
+    header(rgb, lines)
+
+
+def header(rgb: np.ndarray, lines: list[str]) -> None:
+    """Write ``lines`` in white on a darkened band at the top of the image, in place."""
+    size, thickness, line_px = _font(rgb)
     band = rgb[: line_px * len(lines) + line_px // 2]
     band[:] = (0.45 * band).astype(np.uint8)  # darken behind the text so it reads on any scene
     for i, text in enumerate(lines):
         cv2.putText(rgb, text, (line_px // 2, line_px * (i + 1)), cv2.FONT_HERSHEY_SIMPLEX,
-                    0.9 * scale, (255, 255, 255), max(1, int(2 * scale)), cv2.LINE_AA)
+                    size, (255, 255, 255), thickness, cv2.LINE_AA)
+
+
+def verdict_band(rgb: np.ndarray, parts: list[tuple[str, bool]]) -> None:
+    """Write ``parts`` (text, whether it holds) on one line at the bottom of the image, in place:
+    green where it holds, red where it does not."""
+    size, thickness, line_px = _font(rgb)
+    band = rgb[-(line_px + line_px // 2):]
+    band[:] = (0.3 * band).astype(np.uint8)
+    x = line_px // 2
+    for text, holds in parts:
+        cv2.putText(rgb, text, (x, rgb.shape[0] - line_px // 2), cv2.FONT_HERSHEY_SIMPLEX, size,
+                    HOLDS_RGB if holds else FAILS_RGB, thickness, cv2.LINE_AA)
+        x += cv2.getTextSize(text + "   ", cv2.FONT_HERSHEY_SIMPLEX, size, thickness)[0][0]
+
+
+def _font(rgb: np.ndarray) -> tuple[float, int, int]:
+    """The labels' font scale, stroke [px] and line height [px], sized to the image's width."""
+    scale = rgb.shape[1] / 1000.0
+    return 0.9 * scale, max(1, int(2 * scale)), max(12, int(30 * scale))
 
 
 def write_png(path: Path, rgb: np.ndarray) -> None:
