@@ -220,7 +220,8 @@ def draw_truth(scenario, seed: int):
     from testbed.truth.true_robot import TrueRobot
 
     stream = spawn_streams(seed, 2)[0]
-    return SimulatedRobot(TrueRobot.draw(np.random.default_rng(stream), scenario.truth))
+    return SimulatedRobot.with_cell_loads(TrueRobot.draw(np.random.default_rng(stream),
+                                                         scenario.truth))
 
 
 def monte_carlo(experiments, scenario, simulated_robot, options: Options) -> dict:

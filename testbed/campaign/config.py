@@ -23,7 +23,7 @@ from testbed.toml_io import as_table, read_table, read_toml, write_toml_text
 DEFAULT_SCENARIO = "combined"  # the card's whole loop: geometry and joint stiffness, loaded poses
 # The scenario's constraints and truth are top-level tables, as users write them (README, "Your own
 # cell, your own tracker"), not [scenario.constraints] and [scenario.truth].
-SCENARIO_TABLES = ("constraints", "truth", "tracker")
+SCENARIO_TABLES = ("constraints", "truth", "tracker", "model")
 SECTIONS = ("robot", "scenario", *SCENARIO_TABLES, "plan", "validation", "run")
 HEADER = "Resolved configuration of a calibration campaign (python -m testbed.campaign)."
 # Equations per identified parameter of a plan whose m the configuration leaves out (3 a pose): 12

@@ -261,7 +261,8 @@ class Campaign:
         from testbed.truth.simulated_robot import SimulatedRobot
         from testbed.truth.true_robot import TrueRobot
 
-        return SimulatedRobot(TrueRobot.read_json(self.folder.truth, self.robot), self.robot)
+        return SimulatedRobot.with_cell_loads(TrueRobot.read_json(self.folder.truth, self.robot),
+                                              self.robot)
 
     @functools.cached_property
     def tracker(self):

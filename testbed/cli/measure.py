@@ -75,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
     truth = replace(TrueRobot.draw(truth_stream, truth_spec, robot, scenario.tracker),
                     metadata={"scenario": scenario.name, "seed": args.seed})
     tracker = LaserTracker.for_scenario(scenario, truth.tracker, args.sigma_mm)
-    measurements = tracker.measure(SimulatedRobot(truth, robot), experiments, noise_stream)
+    measurements = tracker.measure(SimulatedRobot.with_cell_loads(truth, robot), experiments,
+                                   noise_stream)
 
     with atomic_path(args.out) as tmp_out:
         measurements.to_csv(tmp_out, index=False)

@@ -74,8 +74,8 @@ def main(argv: list[str] | None = None) -> int:
                                scenario.tracker)
     tracker = LaserTracker.for_scenario(scenario, truth.tracker, args.sigma_mm)
     check_validation_sigma(tracker.sigma_mm)
-    result = validate_plan(experiments, scenario, SimulatedRobot(truth, robot), tracker,
-                           trials=args.trials, seed=seeds.monte_carlo, robot=robot)
+    result = validate_plan(experiments, scenario, SimulatedRobot.with_cell_loads(truth, robot),
+                           tracker, trials=args.trials, seed=seeds.monte_carlo, robot=robot)
     write_csv(args.out, result.frame)
     print(result.summary())
     print(f"prediction inside the interval: {'yes' if result.predicted_inside else 'NO'}; "

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from testbed.errors import InputError
+from testbed.robot.robot_model import KR270_MJCF, RobotModel
 
 A2 = 1  # index of the joint the KR 270's compensator acts on
 REFERENCE_RAD = -np.pi / 2  # the link arm upright (docs/cell.md: "at q2 = -90°")
@@ -121,3 +122,13 @@ class WeightCompensator:
 
 KR270_A2_COMPENSATOR = WeightCompensator.balancing(
     KR270_SHARE, KR270_HOME_GRAVITY_NM, KR270_HOME_GRAVITY_SLOPE_NM_PER_RAD)
+
+
+def robot_compensator(robot: RobotModel, share: float = KR270_SHARE) -> WeightCompensator | None:
+    """The weight compensator a robot carries: the KR 270's A2 spring sized for ``share`` of its
+    arm's weight at home; None for a share of 0 and for any other robot file (the UR5e and the
+    iiwa 14 of assets/ have none, and a copy of the KR 270's file elsewhere may weigh otherwise)."""
+    if share == 0 or robot.mjcf_path.resolve() != KR270_MJCF.resolve():
+        return None
+    return WeightCompensator.balancing(share, KR270_HOME_GRAVITY_NM,
+                                       KR270_HOME_GRAVITY_SLOPE_NM_PER_RAD)

@@ -20,6 +20,7 @@ from testbed.scenario.checks import (
     check_test_conditions,
 )
 from testbed.scenario.constraints import Constraints
+from testbed.scenario.model_spec import ModelSpec
 from testbed.scenario.selection import check_no_merged_pair, intent_of, read_selection
 from testbed.scenario.tracker import TrackerNoise, TrackerSpec
 from testbed.scenario.truth_spec import TruthSpec
@@ -70,6 +71,8 @@ class Scenario:
         minimal_set: Identify the minimal identifiable set of ``parameters`` (the rank-revealing
             factorisation keeps the earlier of merging parameters and names the merges) rather
             than ``parameters`` as given, which must then hold no merged pair.
+        model: What the estimator's model holds beyond geometry and springs: the arm's weight
+            (``[model]`` in TOML).
     """
 
     name: str
@@ -83,6 +86,7 @@ class Scenario:
     truth: TruthSpec = field(default_factory=TruthSpec)
     tracker: TrackerSpec = field(default_factory=TrackerSpec)
     minimal_set: bool = False
+    model: ModelSpec = field(default_factory=ModelSpec)
 
     def __post_init__(self) -> None:
         params = check_parameter_set("[scenario] parameters", self.parameters)

@@ -27,7 +27,9 @@ class TruthSpec:
         compliances_rad_per_Nm: True joint compliances, one per joint (the KR 270's k1 ... k6),
             each >= 0 (0 is rigid), in [rad/(N*m)]; None (``[]`` in TOML) takes the model file's
             (docs/robot.md). ``Scenario.truth_for`` checks the count against the robot.
-        gravity: Whether the robot's own links weigh (an unmodelled effect; off in Wu et al.).
+        gravity: Whether the robot's own links weigh, with the cell's 5 kg calibration tool and
+            the robot's weight compensator (off in Wu et al.; unmodelled unless ``[model]
+            gravity`` is on too).
         registration_std_mm: Error of the tracker's registration, per axis of its position, >= 0,
             in [mm] (docs/cell.md: 10 mm); 0 places the tracker exactly where the scenario says.
         registration_std_rad: Error of its registration about each axis, >= 0, in [rad]

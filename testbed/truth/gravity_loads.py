@@ -13,7 +13,8 @@ physics settle alike:
   (:mod:`testbed.robot.perturbation`). MuJoCo reports it in ``qfrc_spring``.
 
 They act only with gravity on: without it the links weigh nothing, and a compensator sized for
-their weight would push the arm with nothing to balance.
+their weight would push the arm with nothing to balance. A truth drawn from a scenario with
+``[truth] gravity = true`` carries both, with the cell's numbers (:func:`cell_loads`).
 """
 
 from __future__ import annotations
@@ -23,9 +24,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from testbed.robot.compensator import WeightCompensator
+from testbed.robot.compensator import WeightCompensator, robot_compensator
 from testbed.robot.robot_model import RobotModel
-from testbed.robot.tool_mass import ToolMass, check_tool_body
+from testbed.robot.tool_mass import ToolMass, calibration_tool, check_tool_body
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,15 @@ class GravityLoads:
 
     tool: ToolMass | None = None
     compensator: WeightCompensator | None = None
+
+
+def cell_loads(truth, robot: RobotModel) -> GravityLoads | None:
+    """What a true robot (a :class:`~testbed.truth.true_robot.TrueRobot`) weighs beyond its links
+    in the cell: the 5 kg calibration tool and the robot's compensator (the KR 270's A2 spring,
+    share 0.5) under gravity; None without gravity."""
+    if not truth.gravity:
+        return None
+    return GravityLoads(calibration_tool(robot), robot_compensator(robot))
 
 
 def add_gravity_loads(spec: mujoco.MjSpec, loads: GravityLoads, robot: RobotModel) -> None:

@@ -34,7 +34,7 @@ from testbed.errors import InputError
 from testbed.experiment_set import ExperimentSet
 from testbed.robot.perturbation import perturb_spec
 from testbed.robot.robot_model import RobotModel, load_robot
-from testbed.truth.gravity_loads import GravityLoads, add_gravity_loads
+from testbed.truth.gravity_loads import GravityLoads, add_gravity_loads, cell_loads
 from testbed.truth.settle import PhysicsSettle
 from testbed.truth.statics import Equilibrium, StaticSolver
 from testbed.truth.true_robot import TrueRobot
@@ -67,6 +67,13 @@ class SimulatedRobot:
         self.model = build_model(truth, self.robot, gravity_loads)
         self._statics = StaticSolver(self.model, truth.compliances_rad_per_Nm)
         self._settle: PhysicsSettle | None = None
+
+    @classmethod
+    def with_cell_loads(cls, truth: TrueRobot, robot: RobotModel | None = None) -> SimulatedRobot:
+        """The true robot as a scenario simulates it: under gravity with the cell's calibration
+        tool and the robot's weight compensator (:func:`~testbed.truth.gravity_loads.cell_loads`)."""
+        robot = robot or load_robot()
+        return cls(truth, robot, cell_loads(truth, robot))
 
     def equilibrium(self, experiments: ExperimentSet, method: str = "statics") -> Equilibrium:
         """Rest states of the experiments, by the static solve or by the physics settle.
