@@ -44,3 +44,18 @@ def pinocchio_points(model, q_rad):
         pin.framesForwardKinematics(model, data, q)
         out[i] = [data.oMf[f].translation for f in ids]
     return 1000.0 * out
+
+
+def assert_jacobian_matches_central_differences(model, values, q_rad, wrench, compliance_step):
+    """An estimator model's dp/dX against central differences of its own predictions, column by
+    column to 1e-6 of the column's size (steps 1e-4 mm, 1e-7 rad, ``compliance_step``)."""
+    _, jac = model.predict_with_jacobian(values, q_rad, wrench)
+    steps = {"mm": 1e-4, "rad": 1e-7}
+    for col, spec in enumerate(model.parameters.specs):
+        step = steps.get(spec.unit, compliance_step)
+        e = np.zeros(len(model.parameters))
+        e[col] = step
+        fd = (model.predict_mm(values + e, q_rad, wrench)
+              - model.predict_mm(values - e, q_rad, wrench)) / (2 * step)
+        scale = np.abs(fd).max() + 1e-12
+        np.testing.assert_allclose(jac[..., col], fd, rtol=0, atol=1e-6 * scale, err_msg=spec.name)

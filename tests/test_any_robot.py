@@ -12,7 +12,12 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from reference_engines import every_geometric_parameter, mujoco_points, pinocchio_points
+from reference_engines import (
+    assert_jacobian_matches_central_differences,
+    every_geometric_parameter,
+    mujoco_points,
+    pinocchio_points,
+)
 from robot_files import ASSET_ARMS, write_test_arm
 
 from testbed.errors import ParameterError
@@ -122,16 +127,8 @@ def test_estimator_jacobian_at_a_deviated_loaded_model_matches_central_differenc
     q = arm.random_configurations(rng, 4)
     force = _moderate_force_N(arm)
     wrench = Wrench(rng.normal(0, force, (4, 3)), rng.normal(0, 0.1 * force, (4, 3)))
-    model = EstimatorModel(arm_chain, params)
-    _, jac = model.predict_with_jacobian(x, q, wrench)
-    steps = {"mm": 1e-4, "rad": 1e-7}
-    for col, spec in enumerate(params.specs):
-        step = steps.get(spec.unit, 1e-3 * arm.compliance_rad_per_Nm.max())
-        e = np.zeros(len(params))
-        e[col] = step
-        fd = (model.predict_mm(x + e, q, wrench) - model.predict_mm(x - e, q, wrench)) / (2 * step)
-        scale = np.abs(fd).max() + 1e-12
-        np.testing.assert_allclose(jac[..., col], fd, rtol=0, atol=1e-6 * scale, err_msg=spec.name)
+    assert_jacobian_matches_central_differences(EstimatorModel(arm_chain, params), x, q, wrench,
+                                                1e-3 * arm.compliance_rad_per_Nm.max())
 
 
 def test_estimator_with_the_truths_parameters_reproduces_the_simulated_robot(arm, arm_chain, rng):

@@ -96,29 +96,68 @@ class GravityModel:
         upper = np.arange(n)[:, None] <= np.arange(n)[None, :]
         return -np.where(upper, t, np.swapaxes(t, -1, -2)) / MM_PER_M
 
-    def _mass_moments(self, pose: ChainPose, payload_kg):
-        """(w, e): the joints' angular motion (..., n, 3) and mass moments e_j (..., n, 3)."""
+    def holding_torques_change(self, pose: ChainPose, spec, payload_kg=None) -> np.ndarray:
+        """∂g/∂x of a geometric parameter x at fixed joint values, shape (..., n), in [N*m] per
+        [mm] or [rad] of x.
+
+        A parameter of placement i moves what placement i carries (M_i, S_i: its links and the
+        point masses) rigidly, a translation by d (``shift_direction``) or a turn about ρ
+        (``turn_direction``) through o_i. The joints before i hold the moved masses,
+        ∂e_j = w_j × ∂S_i with ∂S_i = M_i d or ρ × (S_i - M_i o_i); the joints from i on move with
+        them, so their e_j turn, ∂e_j = ρ × e_j (nothing for a translation). Zero offsets are
+        joint values, and the base frame's placement moves nothing that weighs: 0.
+        """
+        n = pose.chain.n_joints
+        angular, moments = self._mass_moments(pose, payload_kg)
+        if spec.kind not in ("length", "rotation"):
+            return np.zeros(moments.shape[:-1])
+        mass, first = self._carried(pose, payload_kg)
+        i = spec.index
+        before = (np.arange(n) < i)[:, None]
+        if spec.kind == "length":
+            moved = mass[..., i, None] * pose.shift_direction(i, spec.axis)
+            change = np.cross(angular, moved[..., None, :]) * before
+        else:
+            rho = pose.turn_direction(i, spec.axis)
+            moved = np.cross(rho, first[..., i, :] - mass[..., i, None] * pose.origins[..., i, :])
+            change = np.where(before, np.cross(angular, moved[..., None, :]),
+                              np.cross(rho[..., None, :], moments))
+        return -(change @ self.gravity_m_per_s2) / MM_PER_M
+
+    def _carried(self, pose: ChainPose, payload_kg):
+        """(M, S): the mass each placement 0 … n+1 carries, shape (..., n+2) [kg], and its first
+        moment Σ m c, shape (..., n+2, 3) [kg*mm]: placement j <= n-1 carries joint j's link and
+        everything after it, the tool frame's (n) the point masses, the SMR's (n+1) the payload."""
         slides = pose.chain.prismatic
         body_origins = pose.origins
         if slides.any():  # a slide's body has moved along its axis from the joint frame's origin
             body_origins = body_origins + np.where(
                 slides[:, None], MM_PER_M * pose.joint_values[..., None] * pose.axes, 0.0)
         com = body_origins + np.einsum("...jab,jb->...ja", pose.rotations, self.link_com_mm)
-        first = np.cumsum((self.link_mass_kg[:, None] * com)[..., ::-1, :], axis=-2)[..., ::-1, :]
-        carried = np.cumsum(self.link_mass_kg[::-1])[::-1]
-        points = []
+        batch = com.shape[:-2]
+        points = [(np.zeros(batch), np.zeros(batch + (3,)))] * 2  # the tool frame's, the SMR's
         if self.tool is not None:
-            points.append((self.tool.mass_kg, pose.tool_origin + pose.tool_rotation
-                           @ np.asarray(self.tool.position_mm)))
+            points[0] = (np.full(batch, self.tool.mass_kg), self.tool.mass_kg * (
+                pose.tool_origin + pose.tool_rotation @ np.asarray(self.tool.position_mm)))
         if payload_kg is not None:
-            points.append((np.asarray(payload_kg, dtype=float), pose.point("smr")))
-        for mass, position in points:  # both ride on the last link: every joint carries them
-            mass = np.asarray(mass)[..., None]
-            first = first + (mass * position)[..., None, :]
-            carried = carried + mass
-        carried = np.asarray(carried)[..., None]
-        moments = np.cross(pose.axes, first - carried * pose.origins)
+            payload = np.broadcast_to(np.asarray(payload_kg, dtype=float), batch)
+            points[1] = (payload, payload[..., None] * pose.point("smr"))
+        point_mass = np.stack([points[0][0] + points[1][0], points[1][0]], axis=-1)
+        point_first = np.stack([points[0][1] + points[1][1], points[1][1]], axis=-2)
+        link_first = np.cumsum((self.link_mass_kg[:, None] * com)[..., ::-1, :], axis=-2)[..., ::-1, :]
+        link_mass = np.cumsum(self.link_mass_kg[::-1])[::-1]
+        mass = np.concatenate([link_mass + point_mass[..., :1], point_mass], axis=-1)
+        first = np.concatenate([link_first + point_first[..., :1, :], point_first], axis=-2)
+        return mass, first
+
+    def _mass_moments(self, pose: ChainPose, payload_kg):
+        """(w, e): the joints' angular motion (..., n, 3) and mass moments e_j (..., n, 3)."""
+        n = pose.chain.n_joints
+        mass, first = self._carried(pose, payload_kg)
+        carried = mass[..., :n, None]
+        moments = np.cross(pose.axes, first[..., :n, :] - carried * pose.origins)
         angular = pose.axes
+        slides = pose.chain.prismatic
         if slides.any():
             moments = np.where(slides[:, None], MM_PER_M * carried * pose.axes, moments)
             angular = np.where(slides[:, None], 0.0, pose.axes)

@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from testbed.errors import ConvergenceError, InputError
+from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.gauss_newton import MAX_ITERATIONS, XTOL, gauss_newton
 from testbed.estimator.information import (
     MAX_CONDITION,
@@ -154,11 +155,11 @@ def identify(measurements: pd.DataFrame | str | Path, parameters: Scenario | str
     if method not in METHODS:
         raise InputError(f"unknown identification method '{method}'; choose one of {METHODS}")
     robot = robot or load_robot()
-    params, noise, frame = _setting(parameters, sigma_mm, robot)
+    params, noise, frame, weight = _setting(parameters, sigma_mm, robot)
     source = "measurements" if isinstance(measurements, pd.DataFrame) else str(measurements)
     experiments, measured = read_measurements(measurements, robot, allow_extra)
     check_loads_match(experiments, params, source)
-    model = _model_of(params, robot, model, frame)
+    model = _model_of(params, robot, model, frame, weight)
     weights = whitening_at(noise, frame.beam_mm(measured))
     nominal_pred, nominal_b = model.predict_with_jacobian(np.zeros(len(params)),
                                                           experiments.q_rad, experiments.wrench)
@@ -197,11 +198,11 @@ def _result(params, estimate, residuals, weighted, covariance, noise, frame, run
 
 
 def _model_of(params: ParameterSet, robot: RobotModel, model: EstimatorModel | None,
-              frame: MeasurementFrame):
+              frame: MeasurementFrame, weight: ArmWeight | None = None):
     """The caller's model, checked to identify ``params`` in ``frame``, or the robot file's
-    nominal one in ``frame``."""
+    nominal one in ``frame``, carrying ``weight``."""
     if model is None:
-        return EstimatorModel.nominal(params, robot, frame=frame)
+        return EstimatorModel.nominal(params, robot, frame=frame, weight=weight)
     if model.parameters != params:
         raise InputError(f"the model identifies {model.parameters.names}, not {params.names}")
     if model.frame.name != frame.name:
@@ -236,8 +237,9 @@ def _fit(model, experiments, measured, nominal, method, xtol, max_iterations, co
 
 
 def _setting(parameters, sigma_mm, robot: RobotModel):
-    """The parameter set on ``robot``, the tracker's error model and the measurements' frame, of
-    a scenario (or its name) or of a bare selection (isotropic σ, the base frame)."""
+    """The parameter set on ``robot``, the tracker's error model, the measurements' frame and the
+    model's arm weight, of a scenario (or its name) or of a bare selection (isotropic σ, the base
+    frame, no weight)."""
     if isinstance(parameters, str):
         try:
             parameters = get_scenario(parameters)
@@ -247,9 +249,10 @@ def _setting(parameters, sigma_mm, robot: RobotModel):
         noise = parameters.noise
         if sigma_mm is not None:
             noise = TrackerNoise(float(sigma_mm))
-        return parameters.parameters_for(robot), noise, MeasurementFrame.of(parameters.tracker)
+        return (parameters.parameters_for(robot), noise, MeasurementFrame.of(parameters.tracker),
+                ArmWeight.of(parameters.model, robot))
     sigma = float(DEFAULT_SIGMA_MM if sigma_mm is None else sigma_mm)
-    return robot.parameter_set(parameters), TrackerNoise(sigma), MeasurementFrame.base()
+    return robot.parameter_set(parameters), TrackerNoise(sigma), MeasurementFrame.base(), None
 
 
 def read_measurements(measurements, robot: RobotModel | None = None, allow_extra: bool = False):

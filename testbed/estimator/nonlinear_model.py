@@ -4,9 +4,12 @@ For parameters X (geometric deviations and compliances), commanded joint angles 
 the SMR point, the model is the nominal pinocchio-derived chain with the geometric deviation of X,
 standing where the virtual-joint springs (Wu et al. eq. 3, 4, 6) balance the wrench:
 
-    q_e = q + Δθ + δ,    δ = k ⊙ τ(q_e, w),    τ = J(q_e)ᵀ w at the SMR,
+    q_e = q + Δθ + δ,    δ = k ⊙ τ(q_e, w),    τ = J(q_e)ᵀ w at the SMR [+ τ_c(q_e) - g(q_e)],
 
-and p(X; q, w) is the SMR of the chain at q_e. The deflection δ is found by fixed-point iteration
+and p(X; q, w) is the SMR of the chain at q_e. With the arm's weight (``weight``,
+:mod:`~testbed.estimator.arm_weight`) the springs hold the nominal gravity torques g of the links
+and the tool and the compensator's nominal torque τ_c too, at the deviated chain: unloaded
+experiments sag as well. The deflection δ is found by fixed-point iteration
 to ``TOLERANCE_RAD`` (the contraction factor is k ‖∂τ/∂q‖, about 1e-2 for the KR 270 at its rated
 load, so a handful of sweeps suffice). MuJoCo's truth solves the same statics, which is why
 identification without noise recovers the truth exactly rather than to first order.
@@ -27,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from testbed.errors import ConvergenceError, ParameterError
+from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.elastostatic import joint_torques_Nm
 from testbed.estimator.geometric_jacobian import (
     geometric_jacobian,
@@ -56,6 +60,8 @@ class EstimatorModel:
         frame: The frame the measurements are in (nominal placement; default the base frame).
             Positions and Jacobians are in it, with the ``frame`` parameters' placement applied
             (:mod:`~testbed.estimator.measurement_frame`).
+        weight: The arm's weight the joint springs hold besides the wrench, or None (the links
+            weigh nothing, as in Wu et al.).
     """
 
     chain: SerialChain
@@ -63,13 +69,15 @@ class EstimatorModel:
     point: str = "smr"
     chunk: int = 4096
     frame: MeasurementFrame | None = None
+    weight: ArmWeight | None = None
 
     @classmethod
     def nominal(cls, parameters, robot: RobotModel | None = None, point: str = "smr",
-                frame: MeasurementFrame | None = None):
+                frame: MeasurementFrame | None = None, weight: ArmWeight | None = None):
         """The model of the nominal robot file, for a parameter set (name, union or list)."""
         chain = SerialChain.from_robot(robot or load_robot())
-        return cls(chain, chain.parameters.parameter_set(parameters), point, frame=frame)
+        return cls(chain, chain.parameters.parameter_set(parameters), point, frame=frame,
+                   weight=weight)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parameters", self.chain.parameters.parameter_set(self.parameters))
@@ -100,7 +108,10 @@ class EstimatorModel:
           (:func:`_torque_change`): for a translation of placement i, ∂τ_j/∂x = (ω_j × J_x)·F for
           the joints before it (it moves their lever arm) and 0 after it.
 
-        Without springs (K = 0) S = I and this is the observation matrix B at the deviated pose.
+        With the arm's weight, ∂τ/∂q gains ∂(τ_c - g)/∂q and ∂τ/∂x the weight's change of lever
+        arms (:meth:`ArmWeight.torque_change`). Without springs (K = 0) S = I and this is the
+        observation matrix B at the deviated pose (with the weight's torques in its compliance
+        columns).
         """
         return self._evaluate(values, q_rad, wrench, jacobian=True)
 
@@ -145,24 +156,29 @@ class EstimatorModel:
         load = Wrench.from_array(w)
         delta = np.zeros_like(q)
         pose = self.chain.forward(q, deviation)
-        if not (np.any(k) and not load.is_zero):
-            return pose, joint_torques_Nm(pose, load, self.point), k, load
+        if not np.any(k) or (load.is_zero and self.weight is None):
+            return pose, self._torques(pose, load), k, load
         for _ in range(MAX_SWEEPS):
-            new = k * joint_torques_Nm(pose, load, self.point)
+            new = k * self._torques(pose, load)
             change = np.max(np.abs(new - delta))
             delta = new
             pose = self.chain.forward(q + delta, deviation)
             if change < TOLERANCE_RAD:
-                return pose, joint_torques_Nm(pose, load, self.point), k, load
+                return pose, self._torques(pose, load), k, load
         raise ConvergenceError(
             f"the joint statics did not converge in {MAX_SWEEPS} sweeps (last change {change:.2e} "
             f"rad): the compliances {k.max():.3g} rad/(N*m) times the load are too large for a "
             f"stable equilibrium; check the compliance values (µrad/(N*m) are 1e-6) and the loads"
         )
 
+    def _torques(self, pose: ChainPose, load: Wrench) -> np.ndarray:
+        """τ the springs hold: Jᵀw, and the weight's τ_c - g when the model has it."""
+        tau = joint_torques_Nm(pose, load, self.point)
+        return tau if self.weight is None else tau + self.weight.torques_Nm(pose)
+
     def _jacobian(self, pose: ChainPose, tau, k, load: Wrench):
         params = self.parameters
-        if not np.any(k) or load.is_zero:
+        if self.weight is None and (not np.any(k) or load.is_zero):
             return observation_matrix(pose, load, params, self.point)
         n_joints = self.chain.n_joints
         v, omega = point_jacobian(pose, self.point)  # (n, n_joints, 3)
@@ -171,6 +187,8 @@ class EstimatorModel:
         # dtau[n, k, j] = ∂τ_j/∂q_k (forces in N on lever arms in mm: /1000 for N*m)
         dtau = (np.einsum("nkjc,nc->nkj", dv, force) / 1000.0
                 + np.einsum("nkjc,nc->nkj", dw, moment))
+        if self.weight is not None:
+            dtau = dtau + np.swapaxes(self.weight.torques_derivative(pose), -1, -2)
         system = np.eye(n_joints) - k[:, :, None] * np.swapaxes(dtau, -1, -2)  # I - K ∂τ/∂q
         # G = P_q S, from Sᵀ P_qᵀ = Gᵀ: solve (I - K ∂τ/∂q)ᵀ Gᵀ = P_qᵀ = v
         g = np.swapaxes(np.linalg.solve(np.swapaxes(system, -1, -2), v), -1, -2)  # (n, 3, n_joints)
@@ -187,6 +205,8 @@ class EstimatorModel:
                 columns.append(g[:, :, spec.index] if scale == 1.0 else g[:, :, spec.index] / scale)
             else:
                 dtau_dx = _torque_change(pose, spec, direct[:, :, geometric_col], v, omega, load)
+                if self.weight is not None:
+                    dtau_dx = dtau_dx + self.weight.torque_change(pose, spec)
                 columns.append(direct[:, :, geometric_col] + np.einsum("nij,nj->ni", g, k * dtau_dx))
             geometric_col += 1
         return np.stack(columns, axis=-1)

@@ -4,8 +4,11 @@ gradient of ρ0² with respect to the joint angles and load magnitudes of every 
 A plan is ``q`` (..., m, n) [rad] (n joints; [m] for a slide) and load magnitudes ``force``
 (..., m) [N] (a vertical force pulling down, fz = -F; zeros in unloaded scenarios). Its observation
 matrices are B(q, F) = [J(q), F A(q, u)] with u the unit downward force: A is linear in the wrench,
-so dB/dF = [0, A(q, u)], and dB/dq = [dJ/dq, F dA(q, u)/dq]. The gradient is the chain rule of
-``criteria.rho0.rho0_squared_gradient`` (dρ0²/dB) with ``observation.observation_matrix_derivative``.
+so dB/dF = [0, A(q, u)], and dB/dq = [dJ/dq, F dA(q, u)/dq]. With the arm's weight in the model
+(``[model] gravity``) the springs hold its torques too, and B(q, F) = [J, F A(q, u) + A_w(q)]
+(:mod:`testbed.estimator.arm_weight`): dB/dF is unchanged, dB/dq gains dA_w/dq. The gradient
+is the chain rule of ``criteria.rho0.rho0_squared_gradient`` (dρ0²/dB) with
+``observation.observation_matrix_derivative``.
 With a range-dependent tracker model the matrices are whitened, W B with W = Σ^(-1/2) at the beam
 from the tracker head's nominal place to the nominal SMR (:mod:`testbed.estimator.weighting`), and
 the gradient carries W's own change with the pose: d(WB)/dq = W dB/dq + (dW/dp v) B.
@@ -23,6 +26,7 @@ import numpy as np
 
 from testbed.criteria.registry import RHO0, criterion_values
 from testbed.criteria.rho0 import rho0_squared_gradient
+from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.geometric_jacobian import point_jacobian
 from testbed.estimator.information import information_condition_number
 from testbed.estimator.observation import observation_matrix, observation_matrix_derivative
@@ -49,8 +53,10 @@ class Objective:
         self.compliance_columns = self.parameters.mask("compliance")
         self.loaded = problem.loaded
         self._unit = Wrench(LOAD_DIRECTION, np.zeros(3)) if self.loaded else None
+        self.weight = ArmWeight.of(problem.scenario.model, problem.robot)
         test_pose = self.chain.forward(problem.test_q_rad)
-        self.test_b = observation_matrix(test_pose, problem.test_wrench, self.parameters)
+        self.test_b = self._with_weight(
+            observation_matrix(test_pose, problem.test_wrench, self.parameters), test_pose)
         c = problem.constraints
         self._cos_tilt = float(np.cos(np.deg2rad(c.max_tool_tilt_deg)))
         self._box = None
@@ -64,7 +70,7 @@ class Objective:
         q = np.asarray(q_rad, dtype=float)
         pose = self.chain.forward(q)
         b = observation_matrix(pose, self._wrench(q.shape[:-1]), self.parameters)
-        return whiten(self._scale_loads(b, force_N), self._weights(pose))
+        return whiten(self._with_weight(self._scale_loads(b, force_N), pose), self._weights(pose))
 
     def values(self, q_rad: np.ndarray, force_N: np.ndarray | None = None) -> np.ndarray:
         """Criterion values (to minimise) of plans (..., m, n), shape (...); ρ0 in [mm]."""
@@ -131,6 +137,14 @@ class Objective:
         dw_dq = np.einsum("nabk,njk->njab", self.noise.whitening_derivative(beam), v)
         return self.noise.whitening(beam)[:, None] @ db + dw_dq @ b[:, None]
 
+    def _with_weight(self, b, pose, derivative: bool = False):
+        """B (or dB/dq) with the arm's weight's compliance columns added, if the model has it."""
+        if self.weight is None:
+            return b
+        if derivative:
+            return b + self.weight.observation_columns_derivative(pose, self.parameters)
+        return b + self.weight.observation_columns(pose, self.parameters)
+
     def _wrench(self, batch):
         if not self.loaded:
             return None
@@ -176,9 +190,10 @@ class Objective:
         b_unit = observation_matrix(pose, wrench, self.parameters)
         db = observation_matrix_derivative(pose, wrench, self.parameters)
         flat_f = force.reshape(-1)
-        b = self._scale_loads(b_unit, flat_f)
+        b = self._with_weight(self._scale_loads(b_unit, flat_f), pose)
         if self.loaded:
             db = self._scale_loads(db, flat_f[:, None])
+        db = self._with_weight(db, pose, derivative=True)
         weights = self._weights(pose)
         if weights is not None:
             db = self._whitened_derivative(pose, b, db)

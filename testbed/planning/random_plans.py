@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from testbed.criteria.rho0 import rho0_mm
+from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.experiment_set import ExperimentSet
 from testbed.planning.work_cell import WorkCell
@@ -64,7 +65,8 @@ def plan_rho0_mm(scenario: Scenario | str, q_rad: np.ndarray, force_N: np.ndarra
     """ρ0 at the scenario's test pose of plans (..., m, n) under forces (..., m, 3), in [mm]."""
     scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
     robot = robot or load_robot()
-    model = EstimatorModel.nominal(scenario.parameters_for(robot), robot)
+    model = EstimatorModel.nominal(scenario.parameters_for(robot), robot,
+                                   weight=ArmWeight.of(scenario.model, robot))
     zero = np.zeros(len(model.parameters))
     _, plan_b = model.predict_with_jacobian(zero, q_rad, Wrench(force_N, np.zeros_like(force_N)))
     test = scenario.test_wrench_for(robot)

@@ -34,6 +34,7 @@ import pandas as pd
 
 from testbed.criteria.rho0 import rho0_mm
 from testbed.errors import ConvergenceError, InputError
+from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.gauss_newton import XTOL, gauss_newton
 from testbed.estimator.information import MAX_CONDITION, check_identifiability
 from testbed.estimator.measurement_frame import MeasurementFrame
@@ -142,7 +143,8 @@ class MonteCarloValidation:
             scenario = get_scenario(scenario)
         robot = robot or load_robot()
         frame = MeasurementFrame.of(scenario.tracker)
-        model = EstimatorModel.nominal(scenario.parameters_for(robot), robot, frame=frame)
+        model = EstimatorModel.nominal(scenario.parameters_for(robot), robot, frame=frame,
+                                       weight=ArmWeight.of(scenario.model, robot))
         test_wrench = scenario.test_wrench_for(robot)
         test = ExperimentSet(scenario.test_pose_rad_for(robot)[None], Wrench(
             test_wrench.force_N[None], test_wrench.moment_Nm[None]))
