@@ -2,7 +2,8 @@
 
 Every other setting (test pose, tracker noise, work cell, how the truth is drawn) is the default of
 its dataclass, stated once in :mod:`~testbed.scenario.scenario`,
-:mod:`~testbed.scenario.constraints` and :mod:`~testbed.scenario.truth_spec`.
+:mod:`~testbed.scenario.constraints`, :mod:`~testbed.scenario.truth_spec` and
+:mod:`~testbed.scenario.model_spec`.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import numpy as np
 
 from testbed.errors import InputError
 from testbed.robot.wrench import RATED_FORCE_N
+from testbed.scenario.model_spec import ModelSpec
 from testbed.scenario.scenario import Scenario
 from testbed.scenario.tracker import TrackerSpec
 from testbed.scenario.truth_spec import TruthSpec
@@ -36,7 +38,8 @@ SCENARIOS: dict[str, Scenario] = {
     ),
     # combined in a real cell (docs/cell.md): the tracker in its own frame, registered roughly,
     # the SMR's centre unknown, the tracker's range-dependent error; every named length and
-    # offset of the robot deviates, and the minimal set decides what is identified
+    # offset of the robot deviates, and the minimal set decides what is identified; the arm
+    # weighs, with the 5 kg tool and the A2 compensator, in the truth and in the model
     "cell": Scenario(
         "cell",
         "geometric12+elastostatic5+base_frame+smr",
@@ -44,9 +47,11 @@ SCENARIOS: dict[str, Scenario] = {
         loads_required=False,
         test_force_N=LOADED_TEST_FORCE_N,
         truth=TruthSpec(deviating="geometric12", registration_std_mm=10.0,
-                        registration_std_rad=float(np.deg2rad(0.5)), smr_std_mm=1.0),
+                        registration_std_rad=float(np.deg2rad(0.5)), smr_std_mm=1.0,
+                        gravity=True),
         tracker=TrackerSpec(frame="tracker", noise="range"),
         minimal_set=True,
+        model=ModelSpec(gravity=True),
     ),
 }
 
