@@ -21,6 +21,7 @@ from testbed.scenario.checks import (
     check_test_conditions,
 )
 from testbed.scenario.constraints import Constraints
+from testbed.scenario.model_spec import ModelSpec
 from testbed.scenario.selection import check_no_merged_pair, intent_of, read_selection
 from testbed.scenario.tracker import TrackerNoise, TrackerSpec
 from testbed.scenario.truth_spec import TruthSpec
@@ -74,6 +75,8 @@ class Scenario:
         cell: The work cell whose collisions, line of sight and SMR acceptance every pose must
             keep (``[cell]`` in TOML; :mod:`testbed.cell` checks them); None for none, as in the
             paper's scenarios.
+        model: What the estimator's model holds beyond geometry and springs: the arm's weight
+            (``[model]`` in TOML).
     """
 
     name: str
@@ -88,6 +91,7 @@ class Scenario:
     tracker: TrackerSpec = field(default_factory=TrackerSpec)
     minimal_set: bool = False
     cell: CellSpec | None = None
+    model: ModelSpec = field(default_factory=ModelSpec)
 
     def __post_init__(self) -> None:
         params = check_parameter_set("[scenario] parameters", self.parameters)
