@@ -92,6 +92,31 @@ class CellTruth:
         return self.base_mm(experiments) @ d[:3, :3].T + d[:3, 3]
 
 
+# The cell without the arm's weight, in the truth and the model: with it, the merged parameters are
+# exact for the kinematics but not for the 5 kg tool's weight (d6' = d6 + smr.z_mm moves the tool's
+# centre of mass with the SMR's error, which no position measurement separates), and the identified
+# model is then right to ~1e-4 mm, not to rounding: tests/test_gravity_cell.py covers gravity.
+WEIGHTLESS_TOML = "[scenario]\nname = 'cell'\n[model]\ngravity = false\n[truth]\ngravity = false\n"
+
+
+def weightless_cell():
+    """The ``cell`` scenario with gravity off in the truth and the model."""
+    import dataclasses
+
+    from testbed.scenario.model_spec import ModelSpec
+
+    cell = get_scenario("cell")
+    return dataclasses.replace(cell, model=ModelSpec(gravity=False),
+                               truth=dataclasses.replace(cell.truth, gravity=False))
+
+
+def weightless_config(folder) -> str:
+    """A configuration file of :func:`weightless_cell`, for the commands' ``--config``."""
+    path = folder / "weightless_cell.toml"
+    path.write_text(WEIGHTLESS_TOML, encoding="utf-8")
+    return str(path)
+
+
 def cell_truth(robot: RobotModel, seed: int = 5) -> CellTruth:
     rng = np.random.default_rng(seed)
     names = [*robot.parameters.named_sets["geometric12"], "smr.x_mm", "smr.y_mm", "smr.z_mm"]
@@ -99,7 +124,7 @@ def cell_truth(robot: RobotModel, seed: int = 5) -> CellTruth:
            else np.deg2rad(0.05) for name in names]
     deviation = Deviation.from_dict(dict(zip(names, std * rng.standard_normal(len(names)),
                                              strict=True)), robot.parameters)
-    truth = TrueRobot(deviation, robot.compliance_rad_per_Nm)
+    truth = TrueRobot(deviation, robot.compliance_rad_per_Nm)  # weightless: see WEIGHTLESS_TOML
     return CellTruth(SimulatedRobot(truth, robot), MeasurementFrame.of(get_scenario("cell").tracker))
 
 

@@ -27,7 +27,8 @@ TRIALS = 1000
 def cell_truth(robot):
     cell = get_scenario("cell")
     truth = TrueRobot.draw(np.random.default_rng(3), cell.truth_for(robot), robot, cell.tracker)
-    return cell, SimulatedRobot(truth, robot), LaserTracker.for_scenario(cell, truth.tracker)
+    return (cell, SimulatedRobot.with_cell_loads(truth, robot),
+            LaserTracker.for_scenario(cell, truth.tracker))
 
 
 @pytest.fixture(scope="module", params=[12, 24], ids=["m12", "m24"])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from cell_truth import cell_truth, loaded_poses, measurement_table
+from cell_truth import cell_truth, loaded_poses, measurement_table, weightless_config
 
 from testbed.cli import identify as identify_command
 from testbed.errors import InputError
@@ -60,7 +60,8 @@ def test_the_command_reports_and_writes_the_held_out_residuals(robot, tmp_path, 
     poses = loaded_poses(robot, 48, seed=6)
     path, out, residuals = tmp_path / "m.csv", tmp_path / "id.csv", tmp_path / "res.csv"
     measurement_table(poses, truth.tracker_mm(poses), robot).to_csv(path, index=False)
-    assert identify_command.main(["--measurements", str(path), "--scenario", "cell", "--out",
+    config = weightless_config(tmp_path)
+    assert identify_command.main(["--measurements", str(path), "--config", config, "--out",
                                   str(out), "--holdout", "8", "--holdout-out", str(residuals)]) == 0
     printed = capsys.readouterr().out
     assert "from 40 measurements" in printed and "held out 8 of 48 measurements" in printed

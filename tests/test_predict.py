@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from cell_truth import cell_truth, loaded_poses, measurement_table
+from cell_truth import cell_truth, loaded_poses, measurement_table, weightless_cell, weightless_config
 
 from testbed.cli import identify as identify_command
 from testbed.cli import predict as predict_command
@@ -32,7 +32,6 @@ from testbed.estimator.identified_model import IdentifiedModel
 from testbed.estimator.identified_model_file import write_identified_model
 from testbed.estimator.identified_model_reader import read_identified_model
 from testbed.experiment_set import POSITION_COLUMNS
-from testbed.scenario import get_scenario
 from testbed.scenario.tracker import xyz_angles, xyz_rotation
 from testbed.truth.laser_tracker import LaserTracker
 
@@ -52,7 +51,7 @@ def cell(robot):
 @pytest.fixture(scope="module")
 def identified(cell, robot, tmp_path_factory):
     """The model identified in-process, written to identified.csv and read back."""
-    scenario = get_scenario("cell")
+    scenario = weightless_cell()
     result = identify(cell["table"], scenario, robot=robot)
     path = tmp_path_factory.mktemp("identified") / "identified.csv"
     write_identified_model(path, IdentifiedModel.of(result, scenario, robot))
@@ -119,7 +118,8 @@ def test_the_commands_identify_and_predict_reproduce_the_truth(cell, robot, tmp_
     cell["table"].to_csv(measurements, index=False)
     poses = tmp_path / "poses.csv"
     cell["new"].to_frame(robot).to_csv(poses, index=False)
-    assert identify_command.main(["--measurements", str(measurements), "--scenario", "cell",
+    config = weightless_config(tmp_path)
+    assert identify_command.main(["--measurements", str(measurements), "--config", config,
                                   "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "registration found" in printed and "base.z_mm (merged into d1)" in printed

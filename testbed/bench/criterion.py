@@ -121,7 +121,7 @@ def monte_carlo_time(robot, trials: int, seed: int, name: str) -> None:
     plan = best_random_plan(scenario, M, np.random.default_rng(seed), draws=100, robot=robot)
     truth = TrueRobot.draw(np.random.default_rng(seed), scenario.truth, robot, scenario.tracker)
     start = time.perf_counter()
-    result = validate_plan(plan, scenario, SimulatedRobot(truth, robot),
+    result = validate_plan(plan, scenario, SimulatedRobot.with_cell_loads(truth, robot),
                            LaserTracker.for_scenario(scenario, truth.tracker), trials=trials,
                            seed=seed, robot=robot)
     total = time.perf_counter() - start

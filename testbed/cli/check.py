@@ -17,11 +17,9 @@ Exit status 0 when every pose keeps C5-C7, 1 when one does not (see :mod:`testbe
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from testbed.cli.common import CHECK_FAILED, reports_errors
-from testbed.cli.options import add_robot, add_table
-from testbed.errors import InputError
+from testbed.cli.options import add_robot, add_scenario, add_table, robot_and_scenario
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,24 +27,17 @@ def build_parser() -> argparse.ArgumentParser:
                                      description=__doc__.split("\n")[0].split(": ", 1)[1])
     add_robot(parser)
     add_table(parser, "--plan", "checks")
-    parser.add_argument("--scenario", default=None,
-                        help="a scenario with a work cell (cell); over --config's if both")
-    parser.add_argument("--config", type=Path, default=None, metavar="FILE.toml",
-                        help="a campaign configuration whose robot and scenario ([cell], "
-                             "[tracker]) are used")
+    add_scenario(parser, "with a work cell (cell) whose C5-C7 are checked")
     return parser
 
 
 @reports_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.scenario is None and args.config is None:
-        raise InputError("give the cell: --scenario NAME (one with a work cell, e.g. cell) or "
-                         "--config FILE.toml (with a [cell] table)")
     from testbed.cell import CellChecker, CellModel
     from testbed.experiment_set import ExperimentSet
 
-    robot, scenario = _robot_and_scenario(args)
+    robot, scenario = robot_and_scenario(args)
     cell = CellModel.of(robot, scenario)
     plan = ExperimentSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
     with CellChecker(cell) as checker:
@@ -54,20 +45,6 @@ def main(argv: list[str] | None = None) -> int:
     for line in report_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name):
         print(line)
     return 0 if result.feasible.all() else CHECK_FAILED
-
-
-def _robot_and_scenario(args):
-    """The robot and the scenario: the named one, or the configuration's (read and checked)."""
-    from testbed.robot.robot_model import load_robot
-
-    if args.config is None:
-        from testbed.scenario import get_scenario
-
-        return load_robot(args.robot), get_scenario(args.scenario)
-    from testbed.campaign.config import load_config
-
-    config = load_config(args.config, args.scenario, args.robot)
-    return load_robot(config.robot.path), config.scenario
 
 
 def report_lines(result, plan: str, scenario: str, robot: str) -> list[str]:

@@ -36,7 +36,7 @@ import warnings
 from pathlib import Path
 
 from testbed.cli.common import non_negative_int, positive_int, reports_errors
-from testbed.cli.options import add_robot, add_scenario, add_sigma, add_table
+from testbed.cli.options import add_robot, add_scenario, add_sigma, add_table, robot_and_scenario
 from testbed.cli.outputs import check_outputs
 from testbed.errors import InputError, PlausibilityWarning
 
@@ -78,11 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     from testbed.estimator.identification import identify
     from testbed.estimator.identified_model import IdentifiedModel
     from testbed.estimator.identified_model_file import write_identified_model
-    from testbed.robot.robot_model import load_robot
-    from testbed.scenario import get_scenario
 
-    robot = load_robot(args.robot)
-    scenario = get_scenario(args.scenario)
+    robot, scenario = robot_and_scenario(args)
     _check_options(args)
     check_outputs({"--out": args.out, "--holdout-out": args.holdout_out},
                   {"--measurements": args.measurements})

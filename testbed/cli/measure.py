@@ -22,7 +22,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from testbed.cli.common import reports_errors
-from testbed.cli.options import add_robot, add_scenario, add_seed, add_sigma, add_table
+from testbed.cli.options import add_robot, add_scenario, add_seed, add_sigma, add_table, robot_and_scenario
 from testbed.cli.outputs import check_outputs
 
 
@@ -55,15 +55,12 @@ def main(argv: list[str] | None = None) -> int:
     from testbed.atomic import atomic_path
     from testbed.estimator.weighting import describe
     from testbed.experiment_set import ExperimentSet
-    from testbed.robot.robot_model import load_robot
-    from testbed.scenario import get_scenario
     from testbed.seeds import streams
     from testbed.truth.laser_tracker import LaserTracker
     from testbed.truth.simulated_robot import SimulatedRobot
     from testbed.truth.true_robot import TrueRobot
 
-    robot = load_robot(args.robot)
-    scenario = get_scenario(args.scenario)
+    robot, scenario = robot_and_scenario(args)
     check_outputs({"--out": args.out, "--truth-out": args.truth_out}, {"--plan": args.plan})
     experiments = ExperimentSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
 

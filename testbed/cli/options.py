@@ -27,9 +27,38 @@ def add_robot(parser: argparse.ArgumentParser) -> None:
 
 
 def add_scenario(parser: argparse.ArgumentParser, role: str) -> None:
-    """The required ``--scenario``, saying what the command takes from it."""
-    parser.add_argument("--scenario", required=True,
-                        help=f"scenario {role}: geometric, elastostatic or combined")
+    """``--scenario NAME`` and ``--config FILE.toml`` (one of them, or both: the name over the
+    file's), saying what the command takes from the scenario."""
+    parser.add_argument("--scenario", default=None,
+                        help=f"scenario {role}: geometric, elastostatic, combined or cell; over "
+                             f"--config's if both are given")
+    parser.add_argument("--config", type=Path, default=None, metavar="FILE.toml",
+                        help="a campaign configuration whose robot and scenario (its [scenario], "
+                             "[tracker], [cell], [model], [constraints] and [truth] tables: your "
+                             "own cell and tracker) are used")
+
+
+def robot_and_scenario(args: argparse.Namespace):
+    """The robot and the scenario of ``--scenario`` and ``--config``: the named one, or the
+    configuration's (read and checked as the campaign reads it).
+
+    Raises:
+        InputError: neither option given, or what the configuration's reader refuses.
+    """
+    from testbed.errors import InputError
+    from testbed.robot.robot_model import load_robot
+
+    if args.scenario is None and args.config is None:
+        raise InputError("give the scenario: --scenario NAME (geometric, elastostatic, combined "
+                         "or cell) or --config FILE.toml")
+    if args.config is None:
+        from testbed.scenario import get_scenario
+
+        return load_robot(args.robot), get_scenario(args.scenario)
+    from testbed.campaign.config import load_config
+
+    config = load_config(args.config, args.scenario, args.robot)
+    return load_robot(config.robot.path), config.scenario
 
 
 def add_seed(parser: argparse.ArgumentParser) -> None:

@@ -17,7 +17,7 @@ import argparse
 from pathlib import Path
 
 from testbed.cli.common import reports_errors
-from testbed.cli.options import add_robot, add_scenario, add_seed, add_sigma, add_table
+from testbed.cli.options import add_robot, add_scenario, add_seed, add_sigma, add_table, robot_and_scenario
 from testbed.cli.outputs import check_outputs
 from testbed.errors import InputError
 
@@ -47,16 +47,13 @@ def main(argv: list[str] | None = None) -> int:
 
     from testbed.atomic import write_csv
     from testbed.experiment_set import ExperimentSet
-    from testbed.robot.robot_model import load_robot
-    from testbed.scenario import get_scenario
     from testbed.seeds import streams
     from testbed.truth.laser_tracker import LaserTracker
     from testbed.truth.simulated_robot import SimulatedRobot
     from testbed.truth.true_robot import TrueRobot
     from testbed.validation.monte_carlo import check_validation_sigma, validate_plan
 
-    robot = load_robot(args.robot)
-    scenario = get_scenario(args.scenario)
+    robot, scenario = robot_and_scenario(args)
     if args.trials < 2:
         raise InputError(f"--trials must be at least 2, got {args.trials}")
     check_outputs({"--out": args.out}, {"--plan": args.plan, "--truth": args.truth})
