@@ -53,7 +53,7 @@ def test_bad_input_is_refused_with_a_message(tmp_path, capsys):
     assert main(["--plan", plan(tmp_path, SEEN), "--scenario", "geometric"]) == 2
     assert "the 'geometric' scenario has no work cell" in capsys.readouterr().err
     assert main(["--plan", plan(tmp_path, SEEN)]) == 2
-    assert "give the cell: --scenario NAME" in capsys.readouterr().err
+    assert "give the scenario: --scenario NAME" in capsys.readouterr().err
     assert main(["--plan", plan(tmp_path, "29.7,-60,60,0,-60\n", header="q1_deg,q2_deg,q3_deg,"
                                   "q4_deg,q5_deg\n"), "--scenario", "cell"]) == 2
     assert "q6_deg" in capsys.readouterr().err
