@@ -7,8 +7,8 @@ Three things make this more than a lookup in the truth's deviation:
   from where the truth's tracker really stands, T(δ) = T_nominal⁻¹ T_true in the tracker frame
   (docs/cell.md): Rot(δ) = R_nom R_trueᵀ, t = h_nom − Rot(δ) h_true;
 - a minimal set's parameter stands for a combination (``d1' = d1 + base.z_mm``): its true value is
-  that combination of the true values, x_b' = x_b + β x_d, exact to first order in the deviations
-  (the factorisation's merges are linear).
+  the one with which the model reproduces the truth, found by a noise-free fit to the truth's SMR
+  (:func:`_fitted_values`); to first order that is the combination x_b + β x_d of the true values.
 
 Only validation and reports use these numbers; the estimator never sees them.
 """
@@ -24,6 +24,9 @@ from testbed.scenario import Scenario
 from testbed.scenario.tracker import xyz_angles
 from testbed.truth.laser_tracker import TrackerPlacement
 from testbed.truth.true_robot import TrueRobot
+
+FIT_POSES = 200  # random poses of the noise-free fit: several per parameter, over the workspace
+FIT_SEED = 0
 
 
 def true_frame_values(placement: TrackerPlacement | None, scenario: Scenario) -> np.ndarray:
@@ -45,15 +48,38 @@ def true_values(truth: TrueRobot, params: ParameterSet, scenario: Scenario,
     (:meth:`Scenario.reduction_for` ``robot``).
     """
     reduction = scenario.reduction_for(robot)
-    names = reduction.factorisation.names if reduction is not None else params.names
-    full = robot.parameter_set(list(names))
-    values = _raw_values(truth, full, scenario)
-    if reduction is not None:
-        result = reduction.factorisation
-        ordered = np.array([values[full.index(name)] for name in result.names])
-        base = dict(zip(result.base_names, result.base_values(ordered), strict=True))
-        return np.array([base[name] for name in params.names])
-    return values
+    if reduction is None and not scenario.tracker.in_tracker_frame:
+        return _raw_values(truth, params, scenario)
+    return _fitted_values(truth, params, scenario, robot)
+
+
+def _fitted_values(truth: TrueRobot, params: ParameterSet, scenario: Scenario,
+                   robot: RobotModel) -> np.ndarray:
+    """The identified parameters' values that reproduce the truth: a noise-free fit to the truth's
+    SMR, as its tracker sees it, at ``FIT_POSES`` random loaded poses.
+
+    Merged parameters stand for their combination only to first order (x_b + β x_d): the base's z
+    merged into d1, say, shifts along the base's tilted z axis, so the first-order truth of
+    ``base.x_mm`` is off by the z shift times the tilt (0.05 mm for 10 mm and 0.3°). The fit is
+    the convention exactly: the values with which the model and the truth coincide.
+    """
+    from testbed.estimator.arm_weight import ArmWeight
+    from testbed.estimator.gauss_newton import gauss_newton
+    from testbed.estimator.measurement_frame import MeasurementFrame
+    from testbed.estimator.minimal_set import random_experiments
+    from testbed.estimator.nonlinear_model import EstimatorModel
+    from testbed.truth.laser_tracker import LaserTracker
+    from testbed.truth.simulated_robot import SimulatedRobot
+
+    force = scenario.max_force_N_for(robot) if params.mask("compliance").any() else 0.0
+    experiments = random_experiments(robot, FIT_POSES, np.random.default_rng(FIT_SEED), force)
+    tracker = LaserTracker(0.0, frame=scenario.tracker.frame,
+                           placement=truth.tracker or TrackerPlacement.nominal(scenario.tracker))
+    simulated = SimulatedRobot.with_cell_loads(truth, robot)
+    measured = tracker.in_own_frame(simulated.smr_positions_mm(experiments))
+    model = EstimatorModel.nominal(params, robot, frame=MeasurementFrame.of(scenario.tracker),
+                                   weight=ArmWeight.of(scenario.model, robot))
+    return gauss_newton(model, experiments, measured[None]).estimate[0]
 
 
 def _raw_values(truth: TrueRobot, params: ParameterSet, scenario: Scenario) -> np.ndarray:
