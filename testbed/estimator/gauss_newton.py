@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from testbed.errors import ConvergenceError
 from testbed.estimator.information import scaled_least_squares_step
 from testbed.estimator.nonlinear_model import EstimatorModel
 from testbed.estimator.weighting import whiten
@@ -67,7 +68,17 @@ def gauss_newton(model: EstimatorModel, experiments: ExperimentSet, measured_mm:
         active = np.flatnonzero(~converged)
         if active.size == 0:
             break
-        pred, jac = model.predict_with_jacobian(x[active, None, :], q, wrench)
+        try:
+            pred, jac = model.predict_with_jacobian(x[active, None, :], q, wrench)
+        except ConvergenceError as exc:
+            raise ConvergenceError(
+                f"Gauss–Newton diverged at iteration {it}: its step left the region where the "
+                f"model's joint statics hold ({exc}). The start (the nominal model) is too far "
+                f"from the measurements: in the tracker's frame, give [tracker] position_mm and "
+                f"rotation_deg closer to where the tracker stands (it converges from 500 mm and "
+                f"30° off, not from 45°); otherwise check that the measurements are of this robot "
+                f"and tool"
+            ) from None
         w = None if weights is None else weights[active]
         dx, dz_norm, scale = scaled_least_squares_step(whiten(jac, w),
                                                        whiten(measured[active] - pred, w))

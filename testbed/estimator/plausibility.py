@@ -33,9 +33,10 @@ SIGMA_FLOOR_MM = 1e-6  # σ = 0 (noise-free data) is checked against rounding-le
 UNIT_FACTORS = {"metres": 1e-3, "centimetres": 0.1, "inches": 1 / 25.4, "micrometres": 1e3}
 UNIT_TOLERANCE = 1.5  # a scale within this factor of a unit's factor is taken as that unit
 FRAME_OFFSET_MM = 100.0  # median distance from the nominal SMR beyond which it is another frame, [mm]
-# In the tracker's frame: Gauss–Newton converges from registrations 50 mm and 3° off (about 200 mm
-# at the SMR, 3 m away); beyond this the nominal placement is wrong, not rough
-REGISTRATION_OFFSET_MM = 500.0
+# In the tracker's frame: Gauss–Newton converges from registrations 500 mm and 30° off (a median
+# 1750 mm at the SMR over random poses; diverges from 750 mm and 45°); beyond this bound, which
+# 25° at 3 m reaches, the nominal placement is wrong, not rough
+REGISTRATION_OFFSET_MM = 1500.0
 ACCEPT_HINT = ("identify anyway with --accept-residuals (Python: accept_residuals=True) to study "
                "an error the model does not contain")
 
