@@ -119,6 +119,14 @@ def test_a_base_frame_model_has_no_registration_and_no_placement(robot, tmp_path
         read_identified_model(path)
 
 
-def test_a_campaigns_parameter_table_is_named_as_such():
+def test_a_bare_parameter_table_is_named_as_such(tmp_path):
+    """The table of earlier campaigns (``parameter,estimate,std,unit``) is not a model."""
+    table = tmp_path / "identified.csv"
+    table.write_text("parameter,estimate,std,unit\na1,0.1,0.01,mm\n", encoding="utf-8")
     with pytest.raises(InputError, match="holds only the parameters .* python -m testbed identify"):
-        read_identified_model(EXAMPLE / "identified.csv")
+        read_identified_model(table)
+
+
+def test_the_committed_campaigns_identified_model_reads(robot):
+    model = read_identified_model(EXAMPLE / "identified.csv")
+    assert model.scenario == "geometric" and len(model.parameters) == 9

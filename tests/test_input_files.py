@@ -159,11 +159,11 @@ def test_extra_columns_pass_when_allowed_and_change_no_number(tmp_path, capsys):
     assert identify.main(["--measurements", str(EXAMPLE / "measurements.csv"), *argv,
                           str(reference)]) == 0
     assert out.read_bytes() == reference.read_bytes()
-    campaign = pd.read_csv(EXAMPLE / "identified.csv")  # the campaign's table of the same fit
+    campaign = read_identified_model(EXAMPLE / "identified.csv")  # the campaign's, same fit
     model = read_identified_model(out)
-    assert model.parameters.names == tuple(campaign["parameter"])
-    np.testing.assert_array_equal(model.estimate, campaign["estimate"])
-    np.testing.assert_array_equal(model.std, campaign["std"])
+    assert model.parameters.names == campaign.parameters.names
+    np.testing.assert_array_equal(model.estimate, campaign.estimate)
+    np.testing.assert_array_equal(model.std, campaign.std)
     frame = pd.read_csv(extra)
     with pytest.raises(InputError, match="unknown column"):
         ExperimentSet.from_frame(frame.drop(columns=["x_mm", "y_mm", "z_mm"]))
