@@ -27,6 +27,8 @@ The positions returned here are the noise-free truth: they go to the laser track
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 
@@ -69,11 +71,17 @@ class SimulatedRobot:
         self._settle: PhysicsSettle | None = None
 
     @classmethod
-    def with_cell_loads(cls, truth: TrueRobot, robot: RobotModel | None = None) -> SimulatedRobot:
+    def with_cell_loads(cls, truth: TrueRobot, robot: RobotModel | None = None,
+                        mass_scale: float = 1.0) -> SimulatedRobot:
         """The true robot as a scenario simulates it: under gravity with the cell's calibration
-        tool and the robot's weight compensator (:func:`~testbed.truth.gravity_loads.cell_loads`)."""
+        tool and the robot's weight compensator (:func:`~testbed.truth.gravity_loads.cell_loads`),
+        its links and tool weighing ``mass_scale`` times their stated masses (a truth with gravity
+        only; :class:`~testbed.truth.gravity_loads.GravityLoads`)."""
         robot = robot or load_robot()
-        return cls(truth, robot, cell_loads(truth, robot))
+        loads = cell_loads(truth, robot)
+        if mass_scale != 1.0:
+            loads = dataclasses.replace(loads or GravityLoads(), mass_scale=mass_scale)
+        return cls(truth, robot, loads)
 
     def equilibrium(self, experiments: ExperimentSet, method: str = "statics") -> Equilibrium:
         """Rest states of the experiments, by the static solve or by the physics settle.
@@ -115,8 +123,9 @@ def build_model(truth: TrueRobot, robot: RobotModel,
     spec = perturb_spec(robot.spec(), truth.deviation, robot)
     if not truth.gravity:
         if gravity_loads is not None:
-            raise InputError("a tool mass and a weight compensator act only under gravity; "
-                             "simulate a true robot with gravity = true, or pass no gravity_loads")
+            raise InputError("a tool mass, a weight compensator and a mass scale act only under "
+                             "gravity; simulate a true robot with gravity = true, or pass no "
+                             "gravity_loads")
         spec.option.gravity = np.zeros(3)
     else:
         add_gravity_loads(spec, gravity_loads or GravityLoads(), robot)
