@@ -2,18 +2,20 @@
 
 A check reads the tables (by name, as :func:`experiments.report.load` returns them) and gives a
 :class:`Claim`: what the paper says, what the tables measured, and a verdict, ``HOLDS``,
-``PARTLY`` or ``FAILS``, by the thresholds below. The paper's numbers come from
-:mod:`testbed.wu2013`; nothing measured is typed in.
+``PARTLY`` or ``FAILS``, by the thresholds below (:mod:`experiments.verdicts` holds the shared
+ones). The paper's numbers come from :mod:`testbed.wu2013`; nothing measured is typed in. The
+claims of the unmodelled-errors study are :mod:`experiments.unmodelled_claims`'.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import pandas as pd
 
+from experiments.unmodelled_claims import claim_gravity_modelled, claim_mass_error, claim_unmodelled
+from experiments.verdicts import FAILS, HOLDS, MC_TOLERANCE, PARTLY, Claim, pct
 from testbed.wu2013 import (
     WU2013_3X4_GAP,
     WU2013_GA_GAP,
@@ -25,24 +27,9 @@ from testbed.wu2013 import (
     seconds,
 )
 
-HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
 NEAR_EQUAL = 0.02  # "nearly equal": within 2 %
 ABOUT = 0.03  # "about x %": within 3 percentage points of x
-MC_TOLERANCE = 0.10  # empirical / predicted rho0 within 10 % for "rho0 is the real error"
 PARALLEL_EFFICIENCY = 0.8  # speed-up per worker for "scales with the cores"
-
-
-@dataclass(frozen=True)
-class Claim:
-    """A claim of the paper (or of this study), what the tables say, and the verdict."""
-
-    claim: str
-    measured: str
-    verdict: str
-
-
-def pct(x: float) -> str:
-    return f"{100 * x:+.1f} %"
 
 
 def best_by_planner(t1: pd.DataFrame) -> pd.DataFrame:
@@ -219,26 +206,6 @@ def claim_central(t: dict) -> Claim:
                  "criterion: " + "; ".join(parts), verdict)
 
 
-def claim_unmodelled(t: dict) -> Claim:
-    frame = t["unmodelled_errors"]
-    off = frame[frame.truth != "as modelled"]
-    wins = cases = 0
-    for _, group in off.groupby(["scenario", "truth"]):
-        values = group.set_index("criterion")["mc_rho0_mm"]
-        if "rho0" in values and len(values) > 1 and values.notna().all():
-            cases += 1
-            wins += bool(values["rho0"] <= values.drop("rho0").min())
-    ratio = off["mc_ratio"].dropna()
-    failed = int(off["mc_rho0_mm"].isna().sum())
-    verdict = HOLDS if failed == 0 and ratio.max() < 1.5 else FAILS
-    return Claim("(beyond the paper) ρ0 still predicts the error when the truth carries errors "
-                 "the model does not",
-                 f"empirical / predicted {ratio.min():.1f}-{ratio.max():.0f}× under gravity or "
-                 f"unidentified deviations; identification did not converge in {failed} of "
-                 f"{len(off)} such checks; where both converged, the ρ0 plan beat the D-optimal "
-                 f"one in {wins} of {cases} cases", verdict)
-
-
 def claim_real_chain(t: dict) -> Claim:
     frame = t["frames_and_tracker"]
     parts, wins, apart = [], [], []
@@ -266,6 +233,7 @@ CLAIMS: tuple[Callable[[dict], Claim], ...] = (
     claim_random_gap, claim_ga_vs_gradient, claim_ga_spread, claim_3x4, claim_near_equal,
     claim_repetition_cheaper, claim_random_fast, claim_ga_faster, claim_parallel, claim_identical,
     claim_hybrid_improves, claim_monte_carlo, claim_central, claim_unmodelled, claim_real_chain,
+    claim_gravity_modelled, claim_mass_error,
 )
 
 

@@ -213,15 +213,16 @@ def paper_planner(name: str, quick: bool):
     return planner
 
 
-def draw_truth(scenario, seed: int):
-    """The simulated robot of a scenario (and its tracker's placement) from the seed's first stream."""
+def draw_truth(scenario, seed: int, mass_scale: float = 1.0):
+    """The simulated robot of a scenario (and its tracker's placement) from the seed's first
+    stream, its links and tool weighing ``mass_scale`` times their masses (a truth with gravity)."""
     from testbed.executors import spawn_streams
     from testbed.truth.simulated_robot import SimulatedRobot
     from testbed.truth.true_robot import TrueRobot
 
     stream = spawn_streams(seed, 2)[0]
-    return SimulatedRobot.with_cell_loads(TrueRobot.draw(np.random.default_rng(stream),
-                                                         scenario.truth, tracker=scenario.tracker))
+    truth = TrueRobot.draw(np.random.default_rng(stream), scenario.truth, tracker=scenario.tracker)
+    return SimulatedRobot.with_cell_loads(truth, mass_scale=mass_scale)
 
 
 def monte_carlo(experiments, scenario, simulated_robot, options: Options) -> dict:

@@ -123,14 +123,47 @@ def criteria_section(t: dict) -> str:
 
 def unmodelled_section(t: dict) -> str:
     frame = t["unmodelled_errors"]
-    cols = ["scenario", "criterion", "truth", "rho0_mm", "mc_rho0_mm", "mc_ratio", "mc_bias_mm",
-            "mc_uncalibrated_mm", "mc_vs_as_modelled", "mc_note"]
+    cols = ["scenario", "model_gravity", "criterion", "truth", "rho0_mm", "mc_rho0_mm", "mc_ratio",
+            "mc_inside", "mc_bias_mm", "mc_uncalibrated_mm", "mc_vs_as_modelled", "mc_note"]
     return ("## Beyond the paper: errors the model does not carry\n\nThe same plans against truths "
-            "with the links' weight on (`gravity`) or with all twelve geometric parameters "
-            "deviating (`unidentified deviations`); ρ0 does not change, the error does. "
-            "`mc_bias_mm` is the length of the mean error (what more measurements cannot "
-            "remove); `mc_uncalibrated_mm` the nominal model's error.\n\n"
-            f"{markdown_table(frame[cols])}\n")
+            "with the links' weight on (`gravity`: the file's masses, the 5 kg tool and the A2 "
+            "compensator) or with all twelve geometric parameters deviating (`unidentified "
+            "deviations`); ρ0 does not change, the error does. With `model_gravity` the model "
+            "carries the arm's weight too (`[model] gravity`, nominal masses; plans made for that "
+            "model), and the truth's links and tool weigh as modelled or 10 % more or less "
+            "(`masses ±10 %`). `mc_inside`: the predicted ρ0 inside the Monte-Carlo 95 % "
+            "interval; `mc_bias_mm` is the length of the mean error (what more measurements "
+            "cannot remove); `mc_uncalibrated_mm` the nominal model's error; `mc_vs_as_modelled` "
+            "the error against the same plan's with the truth as modelled.\n\n"
+            f"{markdown_table(frame[cols])}\n\n{_gravity_summary(frame)}\n")
+
+
+def _gravity_summary(frame: pd.DataFrame) -> str:
+    """The arm's weight in a sentence per model: the ρ0 plans' empirical / predicted ratio with
+    the weight ignored, modelled, and modelled with the truth's masses off; and why a plan for a
+    model that weighs may be refused."""
+    plans = frame[frame.criterion == "rho0"]
+    weighs = plans.model_gravity.astype(bool)
+
+    def ratios(rows: pd.DataFrame) -> str:
+        return ", ".join(f"{s} {r:.3g}×" if not math.isnan(r) else f"{s} not judged ({note})"
+                         for s, r, note in zip(rows.scenario, rows.mc_ratio, rows.mc_note,
+                                               strict=True))
+
+    masses = plans[weighs & plans.truth.str.startswith("masses")]
+    refused = frame.model_gravity.astype(bool) & frame.mc_ratio.isna()
+    why = (" A refused plan leaves a parameter all but unmeasured: ρ0 does not change when a "
+           "column of B is scaled, so it cannot tell a parameter measured weakly from one "
+           "measured well, and where the test pose does not see a parameter at all (in the "
+           "elastostatic scenario k4 and k6: the test load and the arm's weight put no torque on "
+           "A4 and A6 with the wrist at zero) a plan that hardly measures it scores as well; the "
+           "estimator refuses its column as dead." if refused.any() else "")
+    return ("Empirical / predicted ρ0 of the ρ0 plans: the arm's weight ignored by the model: "
+            f"{ratios(plans[~weighs & (plans.truth == 'gravity')])}; modelled: "
+            f"{ratios(plans[weighs & (plans.truth == 'as modelled')])}; modelled, the truth's "
+            "masses off by ±10 %: " + "; ".join(
+                f"{truth} {ratios(rows)}" for truth, rows in masses.groupby("truth", sort=False))
+            + "." + why)
 
 
 def frames_section(t: dict) -> str:

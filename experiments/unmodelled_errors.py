@@ -1,19 +1,34 @@
 """Beyond the paper: ρ0 and the Monte-Carlo error when the truth carries errors the model does not.
 
 ρ0 is a prediction of the model: it assumes the identified parameters are the only errors. Here
-the simulated truth is given more, and the plans are judged again by Monte-Carlo at the test pose:
+the simulated truth is given more, and the plans are judged again by Monte-Carlo at the test pose.
+With the paper's weightless model (``model_gravity`` = no):
 
-- ``as modelled``: the scenario's own truth (the deviations lie in the identified set);
-- ``gravity``: the links weigh, and the compliant joints sag under that weight;
+- ``as modelled``: the scenario's own truth without gravity (the deviations lie in the
+  identified set);
+- ``gravity``: the links weigh (with the cell's 5 kg tool and the A2 compensator), and the
+  compliant joints sag under that weight;
 - ``unidentified deviations``: all twelve geometric parameters (``geometric12``) deviate, not
   only the identified ones (d1, d6, theta1 and, for the elastostatic scenario, all of them lie
   outside its set);
 - ``both``.
 
-For each scenario, two plans of m = 12 are judged: the ρ0 plan (hybrid) and the D-optimal plan
-(GA), so that it shows whether the ranking survives the unmodelled errors. The predicted ρ0 does
-not move (it knows nothing of them); ``mc_bias_mm`` shows the part of the error noise cannot
-explain.
+With the arm's weight in the model too (``model_gravity`` = yes, ``[model] gravity``: the nominal
+masses, tool and compensator), in the scenarios whose compliances are identified:
+
+- ``as modelled``: the truth weighs what the model says;
+- ``masses +10 %``, ``masses -10 %``: the truth's links and tool weigh 10 % more or less than the
+  model's nominal masses (the compensator, a spring, keeps its law;
+  :class:`~testbed.truth.gravity_loads.GravityLoads`).
+
+The ``cell`` scenario (the real measurement chain, gravity on in its truth and model) is judged
+both ways: with its model weightless against its truth without and with gravity, and as it is.
+
+For each scenario and model, two plans of m = 12 are made for that model: the ρ0 plan (hybrid)
+and the D-optimal plan (GA), so that it shows whether the ranking survives the unmodelled errors.
+The predicted ρ0 does not move with the truth (it knows nothing of it); ``mc_bias_mm`` shows the
+part of the error noise cannot explain, ``mc_inside`` whether the prediction lies in the
+Monte-Carlo 95 % interval.
 
 Writes ``unmodelled_errors`` (CSV + Markdown).
 """
@@ -26,45 +41,85 @@ import pandas as pd
 
 from experiments.common import draw_truth, entry_point, monte_carlo, paper_planner, write_table
 
-SCENARIOS = ("geometric", "elastostatic", "combined")
 M = 12
-QUICK_M = 6
+QUICK_M = {"cell": 12}  # --quick: 6 poses, but the cell's 22 parameters need at least 8
 PLANS = (("rho0", "hybrid"), ("d_optimality", "genetic"))
 OUTSIDE = "geometric12"
+MASS_ERROR = 0.10  # the truth's masses off by ±10 %
+UNMODELLED = ("as modelled", "gravity", "unidentified deviations", "both")
+MASSES = ("as modelled", f"masses +{100 * MASS_ERROR:.0f} %", f"masses -{100 * MASS_ERROR:.0f} %")
+# each truth as a change of the scenario's: its TruthSpec fields and its mass scale; a truth's
+# gravity is the model's unless the change says otherwise
 TRUTHS = {
     "as modelled": {},
     "gravity": {"gravity": True},
     "unidentified deviations": {"deviating": OUTSIDE},
     "both": {"gravity": True, "deviating": OUTSIDE},
+    MASSES[1]: {"mass_scale": 1.0 + MASS_ERROR},
+    MASSES[2]: {"mass_scale": 1.0 - MASS_ERROR},
 }
+# (scenario, whether its model weighs, the truths its plans are judged against)
+STUDIES = (
+    ("geometric", False, UNMODELLED),
+    ("elastostatic", False, UNMODELLED),
+    ("combined", False, UNMODELLED),
+    ("cell", False, UNMODELLED[:2]),
+    ("elastostatic", True, MASSES),
+    ("combined", True, MASSES),
+    ("cell", True, MASSES),
+)
+
+
+def with_model_gravity(scenario, gravity: bool):
+    """The scenario with ``[model] gravity`` set (its truth's gravity, by default, the same)."""
+    return dataclasses.replace(scenario, model=dataclasses.replace(scenario.model, gravity=gravity),
+                               truth=dataclasses.replace(scenario.truth, gravity=gravity))
+
+
+def judged_truth(scenario, truth_name: str, seed: int):
+    """The simulated robot of one truth of :data:`TRUTHS`, drawn from the scenario's seed."""
+    change = dict(TRUTHS[truth_name])
+    mass_scale = change.pop("mass_scale", 1.0)
+    drawn = dataclasses.replace(scenario, truth=dataclasses.replace(scenario.truth, **change))
+    return draw_truth(drawn, seed, mass_scale)
+
+
+def study_rows(scenario_name: str, model_gravity: bool, truths, options, executor) -> list[dict]:
+    """The rows of one scenario and model: each plan judged against each truth."""
+    from testbed.planning.problem import PlanningProblem
+    from testbed.scenario import get_scenario
+
+    scenario = with_model_gravity(get_scenario(scenario_name), model_gravity)
+    m = QUICK_M.get(scenario_name, 6) if options.quick else M
+    rows = []
+    for criterion, planner_name in PLANS:
+        plan = paper_planner(planner_name, options.quick).plan(
+            PlanningProblem(scenario, m, criterion), options.seed, executor)
+        for truth_name in truths:
+            rows.append({
+                "scenario": scenario_name, "m": m, "model_gravity": model_gravity,
+                "criterion": criterion, "planner": planner_name, "truth": truth_name,
+                "rho0_mm": plan.rho0_mm,
+                **monte_carlo(plan.experiments, scenario,
+                              judged_truth(scenario, truth_name, options.seed), options),
+            })
+            print(f"  {scenario_name:<12} {'weighs' if model_gravity else 'weightless':<10} "
+                  f"{criterion:<12} {truth_name:<24} rho0 {plan.rho0_mm:.5f} mm, MC "
+                  f"{rows[-1]['mc_rho0_mm']:.5f} mm", flush=True)
+    return rows
 
 
 def run(options) -> list[str]:
-    from testbed.planning.problem import PlanningProblem
-
-    m = QUICK_M if options.quick else M
-    rows = []
     with options.executor() as executor:
-        for scenario_name in SCENARIOS:
-            for criterion, planner_name in PLANS:
-                problem = PlanningProblem(scenario_name, m, criterion)
-                plan = paper_planner(planner_name, options.quick).plan(problem, options.seed,
-                                                                       executor)
-                for truth_name, change in TRUTHS.items():
-                    scenario = problem.scenario
-                    truth = draw_truth(dataclasses.replace(
-                        scenario, truth=dataclasses.replace(scenario.truth, **change)), options.seed)
-                    rows.append({
-                        "scenario": scenario_name, "m": m, "criterion": criterion,
-                        "planner": planner_name, "truth": truth_name, "rho0_mm": plan.rho0_mm,
-                        **monte_carlo(plan.experiments, scenario, truth, options),
-                    })
-                    print(f"  {scenario_name:<12} {criterion:<12} {truth_name:<24} rho0 "
-                          f"{plan.rho0_mm:.5f} mm, MC {rows[-1]['mc_rho0_mm']:.5f} mm", flush=True)
+        rows = [row for scenario_name, model_gravity, truths in STUDIES
+                for row in study_rows(scenario_name, model_gravity, truths, options, executor)]
     frame = pd.DataFrame(rows)
-    modelled = frame[frame.truth == "as modelled"].set_index(["scenario", "criterion"])["mc_rho0_mm"]
-    frame["mc_vs_as_modelled"] = [v / modelled[(s, c)] - 1.0 for s, c, v in
-                                  zip(frame.scenario, frame.criterion, frame.mc_rho0_mm, strict=True)]
+    frame["mc_inside"] = (frame.mc_ci_low_mm <= frame.rho0_mm) & (frame.rho0_mm
+                                                                  <= frame.mc_ci_high_mm)
+    keys = ["scenario", "model_gravity", "criterion"]
+    modelled = frame[frame.truth == "as modelled"].set_index(keys)["mc_rho0_mm"]
+    frame["mc_vs_as_modelled"] = frame.mc_rho0_mm / frame.set_index(keys).index.map(
+        modelled).to_numpy() - 1.0
     return write_table(options.out, "unmodelled_errors", frame,
                        "rho0 and the Monte-Carlo error under errors the model does not carry")
 

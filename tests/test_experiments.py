@@ -118,10 +118,57 @@ def test_figure2_plan_is_the_best_solution_and_only_improves_its_starts(quick):
 
 def test_unmodelled_errors_leave_rho0_unchanged_and_add_bias(quick):
     frame = table(quick, "unmodelled_errors")
-    assert (frame.groupby(["scenario", "criterion"]).rho0_mm.nunique() == 1).all()
-    modelled = frame[frame.truth == "as modelled"]
-    both = frame[frame.truth == "both"]
-    assert (both.mc_bias_mm.to_numpy() > 3 * modelled.mc_bias_mm.to_numpy()).all()
+    plans = frame.groupby(["scenario", "model_gravity", "criterion"])
+    assert (plans.rho0_mm.nunique() == 1).all()
+    # the Monte-Carlo check predicts with the model the plan was made for
+    np.testing.assert_allclose(frame.mc_rho0_mm / frame.mc_ratio, frame.rho0_mm, rtol=1e-9)
+    keys = ["scenario", "model_gravity", "criterion"]
+    modelled = frame[frame.truth == "as modelled"].set_index(keys)
+    both = frame[frame.truth == "both"].set_index(keys)
+    assert len(both) == 6
+    assert (both.mc_bias_mm > 3 * modelled.mc_bias_mm.loc[both.index]).all()
+
+
+def test_unmodelled_errors_study_every_truth_with_either_model(quick):
+    from experiments.unmodelled_errors import PLANS, STUDIES
+
+    frame = table(quick, "unmodelled_errors")
+    assert list(zip(frame.scenario, frame.model_gravity, frame.criterion, frame.truth,
+                    strict=True)) == [(s, w, c, t) for s, w, truths in STUDIES for c, _ in PLANS
+                                      for t in truths]
+    assert frame.mc_note.isna().all()
+    weighs = frame.model_gravity.astype(bool)
+    # a plan is made for its model: the weight changes B, and so the plan and its rho0
+    assert not set(frame[weighs].rho0_mm) & set(frame[~weighs].rho0_mm)
+    modelled = frame[weighs & (frame.truth == "as modelled")]
+    assert modelled.mc_ratio.between(0.65, 1.35).all()  # 50 trials, as for Table 1
+    assert (modelled.mc_rho0_mm < 0.1 * modelled.mc_uncalibrated_mm).all()
+    ignored = frame[~weighs & (frame.truth == "gravity") & (frame.scenario != "geometric")]
+    assert len(ignored) == 6 and (ignored.mc_ratio > 10).all()  # far outside any noise
+    masses = frame[weighs & frame.truth.str.startswith("masses")]
+    assert len(masses) == 12 and (masses.mc_ratio > 2).all() and (masses.mc_vs_as_modelled > 1).all()
+    assert (frame[frame.truth == "as modelled"].mc_vs_as_modelled == 0).all()
+
+
+def test_gravity_verdicts_follow_the_monte_carlo_errors(quick, tmp_path):
+    def set_ratios(modelled, masses):
+        def change(frame):
+            weighs = frame.model_gravity.astype(bool)
+            rows = weighs & (frame.truth == "as modelled")
+            frame.loc[rows, "mc_rho0_mm"] = modelled * frame.loc[rows, "rho0_mm"]
+            frame.loc[rows, "mc_ratio"] = modelled
+            frame.loc[rows, "mc_inside"] = modelled == 1.0
+            frame.loc[weighs & frame.truth.str.startswith("masses"), "mc_ratio"] = masses
+        return change
+
+    gravity = "(beyond the paper) With the arm's weight in the model"
+    masses = "(beyond the paper) ρ0 still predicts the error when the truth's masses"
+    exact = _altered(quick, tmp_path / "a", "unmodelled_errors", set_ratios(1.0, 1.05))
+    assert (_verdict(exact, gravity), _verdict(exact, masses)) == (HOLDS, HOLDS)
+    outside = _altered(quick, tmp_path / "b", "unmodelled_errors", set_ratios(1.05, 1.5))
+    assert (_verdict(outside, gravity), _verdict(outside, masses)) == (PARTLY, PARTLY)
+    off = _altered(quick, tmp_path / "c", "unmodelled_errors", set_ratios(1.5, 3.0))
+    assert (_verdict(off, gravity), _verdict(off, masses)) == (FAILS, FAILS)
 
 
 def test_real_chain_judges_both_plans_by_the_cells_rho0_and_monte_carlo(quick):
