@@ -100,3 +100,17 @@ def test_dead_columns_are_judged_within_their_kind_and_named(rng):
     plan_b[..., 1] = rng.normal(size=(6, 3))
     plan_b[..., 3] = 0.0
     assert dead_columns(plan_b, params).tolist() == [False, False, False, True]
+
+
+def test_a_plan_that_measures_a_parameter_1e13_times_less_than_its_kin_is_blind(rng):
+    """Jacobi scaling would score it like any other plan; identification refuses it (a dead
+    column), so the criteria must call it singular."""
+    from testbed.estimator.information import blind_plans
+    from testbed.robot.parameters import parameter_set
+
+    params = parameter_set("paper9+elastostatic5")
+    plans = rng.normal(size=(3, 12, 3, len(params)))
+    plans[1, ..., params.index("k4")] *= 1e-13  # k4 barely seen
+    plans[2, ..., params.index("a2")] *= 1e-6  # weak, but seen
+    assert blind_plans(plans, params).tolist() == [False, True, False]
+    assert blind_plans(plans[1], params) and not blind_plans(plans[0], params)

@@ -176,6 +176,24 @@ def dead_columns(plan_b: np.ndarray, parameters) -> np.ndarray:
     return dead
 
 
+def blind_plans(plan_b: np.ndarray, parameters) -> np.ndarray:
+    """Which of many plans (..., m, 3, p) have a dead column (:func:`dead_columns`), shape (...).
+
+    Jacobi scaling makes a criterion blind to a column's size, so a plan that measures a
+    parameter 1e-13 as strongly as its kin scores like any other, and identification then refuses
+    it; criteria call such plans singular.
+    """
+    params = parameter_set(parameters)
+    norms = np.linalg.norm(np.asarray(plan_b, dtype=float), axis=(-3, -2))  # (..., p)
+    blind = np.zeros(norms.shape[:-1], dtype=bool)
+    for kind in KINDS:
+        mask = params.mask(kind)
+        if mask.any():
+            kin = norms[..., mask]
+            blind |= np.any(kin <= DEAD_COLUMN * kin.max(axis=-1, keepdims=True), axis=-1)
+    return blind
+
+
 def check_identifiability(plan_b: np.ndarray, parameters, max_condition: float = MAX_CONDITION):
     """Raise unless one plan's information matrix is well enough conditioned; return cond(D M D).
 

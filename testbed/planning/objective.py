@@ -28,7 +28,7 @@ from testbed.criteria.registry import RHO0, criterion_values
 from testbed.criteria.rho0 import rho0_squared_gradient
 from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.geometric_jacobian import point_jacobian
-from testbed.estimator.information import information_condition_number
+from testbed.estimator.information import blind_plans, information_condition_number
 from testbed.estimator.observation import observation_matrix, observation_matrix_derivative
 from testbed.estimator.weighting import criterion_sigma_mm, whiten, whitening_at
 from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
@@ -182,10 +182,12 @@ class Objective:
         return out.reshape(lead)
 
     def _chunk_values(self, plan_b):
-        return criterion_values(self.problem.criterion, plan_b, self.test_b, self.sigma_mm)
+        values = criterion_values(self.problem.criterion, plan_b, self.test_b, self.sigma_mm)
+        return np.where(blind_plans(plan_b, self.parameters), np.inf, values)
 
     def _chunk_rho0(self, plan_b):
-        return criterion_values(RHO0, plan_b, self.test_b, self.sigma_mm)
+        values = criterion_values(RHO0, plan_b, self.test_b, self.sigma_mm)
+        return np.where(blind_plans(plan_b, self.parameters), np.inf, values)
 
     def _chunk_gradient(self, q, force, penalty):
         n, m, joints = q.shape
@@ -207,6 +209,7 @@ class Objective:
         value, d_plan, _ = rho0_squared_gradient(
             b.reshape(n, m, 3, p), self.test_b, self.sigma_mm
         )
+        value = np.where(blind_plans(b.reshape(n, m, 3, p), self.parameters), np.inf, value)
         d_flat = d_plan.reshape(n * m, 3, p)
         dq = np.einsum("nrc,nkrc->nk", d_flat, db).reshape(n, m, joints)
         df = np.zeros((n, m))

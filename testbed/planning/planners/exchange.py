@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from testbed.criteria.registry import criterion_values
+from testbed.estimator.information import blind_plans
 from testbed.executors import spawn_streams
 from testbed.planning.objective import Objective
 from testbed.planning.planners.planner import (
@@ -68,7 +69,8 @@ def _exchange_task(task) -> Candidate:
     m, size = problem.m, len(pool_q)
 
     def values(b):
-        return criterion_values(problem.criterion, b, objective.test_b, objective.sigma_mm)
+        values = criterion_values(problem.criterion, b, objective.test_b, objective.sigma_mm)
+        return np.where(blind_plans(b, objective.parameters), np.inf, values)
 
     finals, plans, evaluations = [], [], 0
     for _ in range(n):
