@@ -19,6 +19,7 @@ from experiments.common import RESULTS, markdown_table
 from experiments.report_sections import (
     DIFFERENCES,
     HEADER,
+    cell_section,
     criteria_section,
     differences_values,
     figures_section,
@@ -34,7 +35,7 @@ from testbed.cli.common import reports_errors
 
 TABLES = ("table1_rho0", "table2_wall_time", "table3_all_cores", "table4_repetition",
           "figure1_ga", "figure2_hybrid", "criteria_comparison", "unmodelled_errors",
-          "frames_and_tracker")
+          "frames_and_tracker", "cell_constraints", "cell_constraints_poses", "cell_criteria")
 
 
 def load(out: Path) -> dict[str, pd.DataFrame]:
@@ -54,7 +55,7 @@ def build_paper_report(out: Path) -> str:
     parts = [HEADER, runtime_section(runtime), "## The paper's claims, tested\n",
              markdown_table(pd.DataFrame([c.__dict__ for c in claims(t)])), "",
              table1_section(t), tables23_section(t), table4_section(t), figures_section(t),
-             criteria_section(t), unmodelled_section(t), frames_section(t),
+             criteria_section(t), unmodelled_section(t), frames_section(t), cell_section(t),
              DIFFERENCES.format(**differences_values(t), trials=runtime.get("trials", "the"))]
     return "\n".join(parts).rstrip() + "\n"
 

@@ -200,3 +200,54 @@ DIFFERENCES = """## Where and why the numbers differ from the paper's
   calibrations (MuJoCo as the truth, the tracker's noise, Gauss-Newton identification); the paper
   had no such check.
 """
+
+
+
+def cell_section(t: dict) -> str:
+    from testbed.cell import REPORT_RANGE_MM
+
+    cols = ["m", "planned_in", "budget_runs", "planning_wall_time_s", "rho0_mm", "infeasible_poses",
+            "c5_failing", "c6_failing", "c7_failing", "c5_least_margin_mm", "c6_least_margin_mm",
+            "c7_least_margin_deg", "mc_rho0_mm", "mc_ci_low_mm", "mc_ci_high_mm", "mc_inside",
+            "rho0_vs_paper", "mc_vs_paper", "mc_note"]
+    criteria_cols = ["criterion", "planner", "budget_runs", "rho0_mm", "conditioning",
+                     "infeasible_poses", "mc_rho0_mm", "mc_ci_low_mm", "mc_ci_high_mm", "mc_rank",
+                     "mc_vs_rho0", "mc_note"]
+    return ("## Beyond the paper: the work cell's constraints C5-C7\n\nScenario `cell` with its "
+            "work cell (table, fence, floor, the tracker on its tripod; docs/cell.md) against the "
+            "same scenario with the paper's constraints only (no cell, everything else equal). "
+            "The hybrid plans for each (same budget and seed); `c5_failing` … `c7_failing` count "
+            "the poses `testbed.cell.CellChecker` refuses for collision (C5), line of sight (C6) "
+            "and the SMR's acceptance angle (C7); `c5_least_margin_mm` … are the least margins "
+            f"over the plan's poses (C5 and C6 reported up to {REPORT_RANGE_MM:g} mm). The "
+            "paper-constraints plan is judged as if it could be measured: its ρ0 and MC are what "
+            "the paper's constraints promise, the cell plan's what the cell allows; "
+            "`rho0_vs_paper` and `mc_vs_paper` are the cell's cost. (m = 6 gives fewer equations "
+            "than the cell's parameters: m starts at 8.)\n\n"
+            f"{markdown_table(t['cell_constraints'][cols])}\n\n{_cell_hits(t)} "
+            f"{_cell_times(t['cell_constraints'])}\n\nThe criteria judged in the cell: plans "
+            "optimised there by each criterion with the GA, beside the hybrid's ρ0 plan; "
+            "`mc_vs_rho0` is the MC error against the GA's ρ0 plan (positive: worse).\n\n"
+            f"{markdown_table(t['cell_criteria'][criteria_cols])}\n")
+
+
+def _cell_hits(t: dict) -> str:
+    """What the refused poses of the paper-constraints plans collide with (C5's pair) and what
+    blocks their beam (C6), with the number of poses each."""
+    poses = t["cell_constraints_poses"]
+    refused = poses[(poses.planned_in == "paper constraints") & ~poses.feasible.astype(bool)]
+    hits = pd.concat([refused.loc[refused.c5_collision_margin_mm < 0, "c5_nearest_pair"],
+                      "beam / " + refused.loc[refused.c6_sight_margin_mm < 0, "c6_nearest"]])
+    return ("What the refused poses of the paper-constraints plans hit (`cell_constraints_poses` "
+            "gives every pose's margins and failures): "
+            + (", ".join(f"{what} ({n})" for what, n in hits.value_counts().items()) or "nothing")
+            + ".")
+
+
+def _cell_times(frame: pd.DataFrame) -> str:
+    """The hybrid's planning time in the cell against without it, by m."""
+    times = frame.pivot(index="m", columns="planned_in", values="planning_wall_time_s")
+    return ("Planning time in the cell / without it: "
+            + "; ".join(f"m = {m}: {row['cell']:.1f} s / {row['paper constraints']:.1f} s = "
+                        f"{row['cell'] / row['paper constraints']:.2f}×"
+                        for m, row in times.iterrows()) + ".")

@@ -23,6 +23,7 @@ TABLES = {
     "criteria_comparison": ("criteria_comparison",),
     "unmodelled_errors": ("unmodelled_errors",),
     "frames_and_tracker": ("frames_and_tracker",),
+    "cell_constraints": ("cell_constraints", "cell_constraints_poses", "cell_criteria"),
 }
 
 
@@ -227,3 +228,55 @@ def test_wu2013_numbers_are_shared_with_the_planner_bench():
 def test_markdown_table_shows_nan_as_a_dash_and_flags_as_yes_no():
     text = markdown_table(pd.DataFrame({"a": [np.nan, 0.012345], "b": [True, False]}))
     assert text.splitlines()[2:] == ["| – | yes |", "| 0.01235 | no |"]
+
+
+def test_cell_plans_keep_every_pose_in_the_cell_and_the_counts_are_the_poses(quick):
+    from testbed.cell import CellChecker, CellModel
+    from testbed.robot.robot_model import load_robot
+    from testbed.scenario import get_scenario
+
+    frame, poses = table(quick, "cell_constraints"), table(quick, "cell_constraints_poses")
+    assert list(frame.planned_in) == ["paper constraints", "cell"] and frame.mc_note.isna().all()
+    paper, cell = frame.iloc[0], frame.iloc[1]
+    assert cell.infeasible_poses == 0 and paper.infeasible_poses > 0
+    assert cell.rho0_mm > paper.rho0_mm  # the cell only takes poses away
+    # the counts are the pose table's, and the pose table is the checker's verdict on its joints
+    q_rad = np.deg2rad(poses.filter(regex=r"^q\d_deg$").to_numpy())
+    with CellChecker(CellModel.of(load_robot(), get_scenario("cell"))) as checker:
+        check = checker.check(q_rad)
+    np.testing.assert_array_equal(check.feasible, poses.feasible)
+    np.testing.assert_allclose(check.collision_margin_mm, poses.c5_collision_margin_mm, atol=1e-6)
+    refused = poses.groupby("planned_in", sort=False)
+    assert list(refused.feasible.apply(lambda f: int((~f).sum()))) == list(frame.infeasible_poses)
+    assert list(refused.c5_collision_margin_mm.apply(lambda v: int((v < 0).sum()))) == list(
+        frame.c5_failing)
+    assert (poses.failures.notna() == ~poses.feasible).all()
+    np.testing.assert_allclose(frame.mc_rho0_mm / frame.mc_ratio, frame.rho0_mm, rtol=1e-9)
+    np.testing.assert_allclose(frame.rho0_vs_paper, frame.rho0_mm / paper.rho0_mm - 1.0)
+
+
+def test_cell_criteria_plans_keep_the_cell_and_include_the_hybrids_rho0_plan(quick):
+    criteria = table(quick, "cell_criteria")
+    assert (criteria.infeasible_poses == 0).all() and criteria.mc_note.isna().all()
+    hybrid = criteria[criteria.planner == "hybrid"]
+    cell = table(quick, "cell_constraints").query("planned_in == 'cell'")
+    assert list(hybrid.rho0_mm) == list(cell.rho0_mm) and list(hybrid.criterion) == ["rho0"]
+    assert criteria.mc_ratio.between(0.65, 1.35).all()  # 50 trials, as for Table 1
+
+
+def test_cell_verdict_follows_the_monte_carlo_errors(quick, tmp_path):
+    def set_rival(factor):
+        def change(frame):
+            ours = frame.loc[frame.criterion == "rho0", "mc_rho0_mm"].min()
+            others = frame.criterion != "rho0"
+            frame.loc[others, "mc_rho0_mm"] = factor * ours
+            frame.loc[others, "mc_ci_low_mm"] = factor * ours * 0.99
+        return change
+
+    claim = "(beyond the paper) In the work cell"
+    assert _verdict(_altered(quick, tmp_path / "a", "cell_criteria", set_rival(0.5)),
+                    claim) == FAILS
+    assert _verdict(_altered(quick, tmp_path / "b", "cell_criteria", set_rival(10.0)),
+                    claim) == HOLDS
+    assert _verdict(_altered(quick, tmp_path / "c", "cell_criteria", set_rival(1.0001)),
+                    claim) == PARTLY
