@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.common import draw_truth, entry_point, monte_carlo, paper_planner, write_table
+from experiments.comparisons import against_reference
 from experiments.criteria_comparison import QUICK_CRITERIA, rank
 
 SCENARIO = "cell"
@@ -181,13 +182,8 @@ def compare(frame: pd.DataFrame) -> pd.DataFrame:
     """Add ``mc_inside`` (the predicted ρ0 inside the Monte-Carlo interval) and the cell's cost
     against the paper-constraints plan of the same m (``rho0_vs_paper``, ``mc_vs_paper`` = the
     value / that one's - 1; positive: the cell costs accuracy)."""
-    frame = frame.copy()
-    frame["mc_inside"] = (frame.mc_ci_low_mm <= frame.rho0_mm) & (frame.rho0_mm
-                                                                  <= frame.mc_ci_high_mm)
-    reference = frame[frame.planned_in == PLANNED_IN[0]].set_index("m")
-    for column, name in (("rho0_mm", "rho0_vs_paper"), ("mc_rho0_mm", "mc_vs_paper")):
-        frame[name] = frame[column] / frame.m.map(reference[column]) - 1.0
-    return frame
+    return against_reference(frame, frame.planned_in == PLANNED_IN[0],
+                             (("rho0_mm", "rho0_vs_paper"), ("mc_rho0_mm", "mc_vs_paper")))
 
 
 main = entry_point("cell_constraints", __doc__, run)

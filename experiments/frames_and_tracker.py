@@ -33,6 +33,7 @@ import time
 import pandas as pd
 
 from experiments.common import draw_truth, entry_point, monte_carlo, paper_planner, write_table
+from experiments.comparisons import against_reference
 
 REAL_CHAIN = "cell"
 PAPER_ASSUMPTIONS = "cell_paper_assumptions"
@@ -108,14 +109,9 @@ def compare(frame: pd.DataFrame) -> pd.DataFrame:
     ``mc_inside`` (the predicted ρ0 inside the Monte-Carlo interval) and each plan's ρ0 and
     Monte-Carlo error relative to the paper-assumption plan of the same m (``rho0_vs_paper_plan``,
     ``mc_vs_paper_plan`` = its value / that one's - 1; negative: planning for the chain wins)."""
-    frame = frame.copy()
-    frame["chain_ratio"] = frame.rho0_mm / frame.rho0_paper_mm
-    frame["mc_inside"] = (frame.mc_ci_low_mm <= frame.rho0_mm) & (frame.rho0_mm
-                                                                  <= frame.mc_ci_high_mm)
-    reference = frame[frame.planned_for == PLANNED_FOR[0]].set_index("m")
-    for column, name in (("rho0_mm", "rho0_vs_paper_plan"), ("mc_rho0_mm", "mc_vs_paper_plan")):
-        frame[name] = frame[column] / frame.m.map(reference[column]) - 1.0
-    return frame
+    frame = frame.assign(chain_ratio=frame.rho0_mm / frame.rho0_paper_mm)
+    return against_reference(frame, frame.planned_for == PLANNED_FOR[0],
+                             (("rho0_mm", "rho0_vs_paper_plan"), ("mc_rho0_mm", "mc_vs_paper_plan")))
 
 
 main = entry_point("frames_and_tracker", __doc__, run)
