@@ -4,7 +4,8 @@ A check reads the tables (by name, as :func:`experiments.report.load` returns th
 :class:`Claim`: what the paper says, what the tables measured, and a verdict, ``HOLDS``,
 ``PARTLY`` or ``FAILS``, by the thresholds below (:mod:`experiments.verdicts` holds the shared
 ones). The paper's numbers come from :mod:`testbed.wu2013`; nothing measured is typed in. The
-claims of the unmodelled-errors study are :mod:`experiments.unmodelled_claims`'.
+claims of the unmodelled-errors study are :mod:`experiments.unmodelled_claims`', the work cell's
+:mod:`experiments.cell_claims`'.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from collections.abc import Callable
 
 import pandas as pd
 
+from experiments.cell_claims import claim_cell
 from experiments.unmodelled_claims import claim_gravity_modelled, claim_mass_error, claim_unmodelled
 from experiments.verdicts import FAILS, HOLDS, MC_TOLERANCE, PARTLY, Claim, pct
 from testbed.wu2013 import (
@@ -233,7 +235,7 @@ CLAIMS: tuple[Callable[[dict], Claim], ...] = (
     claim_random_gap, claim_ga_vs_gradient, claim_ga_spread, claim_3x4, claim_near_equal,
     claim_repetition_cheaper, claim_random_fast, claim_ga_faster, claim_parallel, claim_identical,
     claim_hybrid_improves, claim_monte_carlo, claim_central, claim_unmodelled, claim_real_chain,
-    claim_gravity_modelled, claim_mass_error,
+    claim_gravity_modelled, claim_mass_error, claim_cell,
 )
 
 
