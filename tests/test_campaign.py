@@ -158,3 +158,23 @@ def test_campaign_killed_during_the_monte_carlo_stage_resumes_to_the_same_figure
     resumed = json.loads((out / "summary.json").read_text())
     for key in ("rho0_predicted_mm", "rho0_empirical_mm", "rho0_ci95_mm", "error_after_mm"):
         assert resumed[key] == straight[key], key
+
+
+def test_an_unmodelled_gravity_study_stops_at_identification_unless_accepted(tmp_path, capsys):
+    """A truth that weighs, a model that does not: refused by default (the residuals say the model
+    misses something); with ``[validation] accept_residuals`` the campaign runs and its report
+    says by how much the prediction fails."""
+    study = ("[scenario]\nname = 'combined'\n[truth]\ngravity = true\n[plan]\nplanner = 'random'\n"
+             "[validation]\ntrials = 40\n[run]\nrender = false\n")
+    argv = ["--quick", "--m", "8", "--workers", "1"]
+    refused = tmp_path / "refused"
+    assert main(["--config", write_config(tmp_path, study), *argv, "--out", str(refused)]) == 2
+    assert "the residuals cannot come from the tracker's noise" in capsys.readouterr().err
+    accepted = tmp_path / "accepted"
+    toml = study.replace("trials = 40\n", "trials = 40\naccept_residuals = true\n")
+    assert main(["--config", write_config(tmp_path, toml), *argv, "--out", str(accepted)]) == 0
+    assert "warning:" in capsys.readouterr().err
+    summary = json.loads((accepted / "summary.json").read_text())
+    assert summary["rho0_ratio"] > 10 and not summary["predicted_inside_ci95"]
+    report = (accepted / "report.md").read_text()
+    assert f"is {summary['rho0_ratio']:.3g} times the prediction" in report

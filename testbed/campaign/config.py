@@ -83,10 +83,17 @@ class PlanSection:
 @dataclass(frozen=True)
 class ValidationSection:
     """The Monte-Carlo check of the prediction: ``trials`` trials (>= 2, for the interval), written
-    ``chunk_trials`` (>= 1) at a time."""
+    ``chunk_trials`` (>= 1) at a time.
+
+    ``accept_residuals``: identify and validate even when the residuals show an error the model
+    does not contain (a study of unmodelled errors, e.g. ``[truth] gravity = true`` with
+    ``[model] gravity = false``); the campaign then warns, and the report says by how much the
+    prediction fails. Off, such a campaign stops at identification, as ``identify`` does.
+    """
 
     trials: int = 1000
     chunk_trials: int = 100
+    accept_residuals: bool = False
 
     def __post_init__(self) -> None:
         check_whole("[validation] trials", self.trials, 2,

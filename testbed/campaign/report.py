@@ -162,8 +162,11 @@ def _headline(s: dict) -> tuple[pd.DataFrame, str]:
     verdict = (
         "The predicted accuracy lies inside the Monte-Carlo 95 % interval."
         if s["rho0_ci95_mm"][0] <= s["rho0_predicted_mm"] <= s["rho0_ci95_mm"][1]
-        else "The predicted accuracy lies OUTSIDE the Monte-Carlo 95 % interval: the linear "
-        "model of the plan does not describe this robot well; see the parameters below."
+        else f"The predicted accuracy lies OUTSIDE the Monte-Carlo 95 % interval: the error at "
+        f"the test pose is {s['rho0_ratio']:.3g} times the prediction ({s['rho0_empirical_mm']:.4g} "
+        f"mm against {s['rho0_predicted_mm']:.4g} mm; {s['error_before_mm']:.4g} mm before "
+        f"calibration): the model does not describe this robot (an unmodelled error, such as "
+        f"gravity in the truth but not in the model); see the parameters below."
     )
     return headline, verdict
 

@@ -16,6 +16,7 @@ import functools
 import sys
 import time
 import tomllib
+import warnings
 
 import numpy as np
 
@@ -25,7 +26,7 @@ from testbed.campaign.folder import FILES, CampaignFolder, claim
 from testbed.campaign.planner_settings import build_planner, planner_settings
 from testbed.campaign.record import STAGES, CampaignRecord
 from testbed.campaign.summary import campaign_summary
-from testbed.errors import InputError, TestbedError
+from testbed.errors import InputError, PlausibilityWarning, TestbedError
 from testbed.seeds import streams
 from testbed.table_io import read_csv
 from testbed.toml_io import read_toml
@@ -165,7 +166,12 @@ class Campaign:
         from testbed.estimator.identified_model import IdentifiedModel
         from testbed.estimator.identified_model_file import write_identified_model
 
-        result = identify(self.folder.measurements, self.scenario, robot=self.robot)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", PlausibilityWarning)
+            result = identify(self.folder.measurements, self.scenario, robot=self.robot,
+                              accept_residuals=self.config.validation.accept_residuals)
+        for warning in caught:  # asked for by [validation] accept_residuals: a study
+            self._note(f"warning: {warning.message}")
         write_identified_model(self.folder.identified,
                                IdentifiedModel.of(result, self.scenario, self.robot))
         return {"estimate": result.estimate.tolist(), "iterations": result.iterations,
