@@ -105,7 +105,12 @@ class CellModel:
         if scenario.cell is None:
             raise InputError(f"the '{scenario.name}' scenario has no work cell; use the 'cell' "
                              f"scenario, or describe the cell in a [cell] table")
-        return _cached(robot, scenario.cell, scenario.tracker)
+        return cls.cached(robot, scenario.cell, scenario.tracker)
+
+    @classmethod
+    def cached(cls, robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> CellModel:
+        """The cell of ``cell`` and ``tracker``, compiled once per robot file in each process."""
+        return _cached(robot, cell, tracker)
 
     @property
     def head_m(self) -> np.ndarray:

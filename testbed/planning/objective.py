@@ -135,12 +135,12 @@ class Objective:
         """W = Σ^(-1/2) at the nominal SMR of each pose (None for the isotropic model)."""
         return whitening_at(self.noise, pose.point("smr") - self.head_mm)
 
-    def _whitened_derivative(self, pose, b, db):
-        """d(W B)/dq = W dB/dq + (dW/dp · v) B, shape (N, n, 3, p), with W at the SMR."""
+    def _whitened_derivative(self, pose, b, db, weights, v):
+        """d(W B)/dq = W dB/dq + (dW/dp · v) B, shape (N, n, 3, p), with W (N, 3, 3) at the SMR
+        and v (N, n, 3) its joint Jacobian."""
         beam = pose.point("smr") - self.head_mm
-        v, _ = point_jacobian(pose, "smr")
         dw_dq = np.einsum("nabk,njk->njab", self.noise.whitening_derivative(beam), v)
-        return self.noise.whitening(beam)[:, None] @ db + dw_dq @ b[:, None]
+        return weights[:, None] @ db + dw_dq @ b[:, None]
 
     def _with_weight(self, b, pose, derivative: bool = False):
         """B (or dB/dq) with the arm's weight's compliance columns added, if the model has it."""
@@ -202,8 +202,9 @@ class Objective:
             db = self._scale_loads(db, flat_f[:, None])
         db = self._with_weight(db, pose, derivative=True)
         weights = self._weights(pose)
+        jacobian = point_jacobian(pose, "smr")  # (v, w), for W's derivative and the penalty
         if weights is not None:
-            db = self._whitened_derivative(pose, b, db)
+            db = self._whitened_derivative(pose, b, db, weights, jacobian[0])
             b, b_unit = whiten(b, weights), whiten(b_unit, weights)
         p = b.shape[-1]
         value, d_plan, _ = rho0_squared_gradient(
@@ -216,13 +217,14 @@ class Objective:
         if self.loaded:
             cols = self.compliance_columns
             df = np.einsum("nrc,nrc->n", d_flat[..., cols], b_unit[..., cols]).reshape(n, m)
-        terms = self._penalty(pose, flat_f, n, m) if penalty else None
+        terms = self._penalty(pose, jacobian, flat_f, n, m) if penalty else None
         return value, dq, df, terms
 
-    def _penalty(self, pose, force, n, m):
-        """Quadratic penalty on normalised C3/C4 violations, its gradients and exact feasibility."""
+    def _penalty(self, pose, jacobian, force, n, m):
+        """Quadratic penalty on normalised C3/C4 (and a cell's C7) violations, its gradients and
+        exact feasibility; ``jacobian`` is the SMR's (v, w)."""
         smr = pose.point("smr")  # (N, 3)
-        v, w = point_jacobian(pose, "smr")  # dp/dq_k = v[:, k, :]
+        v, w = jacobian  # dp/dq_k = v[:, k, :]
         c = self.problem.constraints
         radius = np.hypot(smr[:, 0], smr[:, 1])
         safe_r = np.maximum(radius, 1e-9)

@@ -169,4 +169,4 @@ def _checker_of_file(path, cell: CellSpec, tracker: TrackerSpec):
     from testbed.cell import CellChecker, CellModel
     from testbed.robot.robot_model import load_robot
 
-    return CellChecker(CellModel.build(load_robot(path), cell, tracker))
+    return CellChecker(CellModel.cached(load_robot(path), cell, tracker))
