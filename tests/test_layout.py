@@ -38,6 +38,10 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "testbed.truth": ("testbed.estimator", "testbed.resolution", "testbed.criteria",
                       "testbed.planning") + DOWNSTREAM,
     "testbed.validation": ("testbed.campaign", "testbed.cli", "testbed.bench"),
+    # the identified robot as a model file: reads the estimator's identified model, never the truth
+    "testbed.calibrated_model": ("testbed.truth", "testbed.resolution", "testbed.criteria",
+                                 "testbed.planning", "testbed.cell", "testbed.rendering",
+                                 "testbed.executors") + DOWNSTREAM,
     # the plan back on the robot: reads the plan, the robot and the cell, never either side's engine
     "testbed.program": ("testbed.truth", "testbed.estimator", "testbed.resolution",
                         "testbed.criteria", "testbed.planning", "testbed.rendering",

@@ -1,0 +1,329 @@
+"""The calibrated robot as a file (testbed/calibrated_model/, export-model), loaded by other engines.
+
+Every number is checked against what does not share the exporter's code: the files are read by
+MuJoCo and pinocchio themselves (MJCF and URDF, each in both), their targets' positions computed
+by the engines' own kinematics and, where the model has the arm's weight, by a static equilibrium
+solved here from the engines' own gravity torques (MuJoCo's ``qfrc_bias``, pinocchio's generalised
+gravity) with the joint stiffness and the compensator's spring the files state; they are compared
+with the identified model's predictions (:meth:`IdentifiedModel.predict_mm`) at 1,000 random poses.
+
+The identified model is evaluated at the poses' *controller* angles (a table's joint columns, as
+identified.csv's plans hold them); the files at the *model's* angles, q = C q_c + o. The FANUC's
+J2/J3 coupling makes the two differ, and the test shows that the files read at the controller's
+angles would be wrong.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import shutil
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from testbed.__main__ import main as run_testbed
+from testbed.estimator.arm_weight import ArmWeight
+from testbed.estimator.identified_model import IdentifiedModel
+from testbed.estimator.identified_model_file import read_identified_model, write_identified_model
+from testbed.pose_set import PoseSet
+from testbed.robot.robot_model import ASSETS_DIR, KR270_MJCF, load_robot
+from testbed.robot.wrench import Wrench
+
+RESULTS = ASSETS_DIR.parent / "results"
+FANUC = ASSETS_DIR / "fanuc_r2000ic_165f" / "r2000ic_165f.xml"
+POSES = 1000
+TOLERANCE_MM = 1e-6
+_SETTLED_RAD = 1e-15  # the equilibrium's last step, far below what moves a target by 1e-6 mm
+
+
+def _export(identified, out) -> None:
+    status = run_testbed(["export-model", "--identified", str(identified), "--format",
+                          "urdf" if out.suffix == ".urdf" else "mjcf", "--out", str(out)])
+    assert status == 0
+
+
+def _every_kind(robot, tmp_path, seed: int):
+    """identified.csv of a model holding every parameter of the robot, each deviating, in the
+    tracker's frame, with the arm's weight: placements, rotations, zero offsets, the targets,
+    the base's placement and every joint's compliance."""
+    rng = np.random.default_rng(seed)
+    params = robot.parameter_set([spec.name for spec in robot.parameters.specs])
+    scale = {"length": 3.0, "rotation": 2e-3, "offset": 2e-3, "frame": 5.0, "compliance": 0.0}
+    values = np.array([rng.normal(0, scale[s.kind]) * (1e-3 if s.kind == "frame" and "rot" in s.name
+                                                        else 1.0) for s in params.specs])
+    compliance = params.mask("compliance")
+    values[compliance] = rng.uniform(0.2e-6, 3e-6, compliance.sum())  # 0.3 to 5 MN*m/rad
+    model = IdentifiedModel(robot, "every-kind", params, values, np.zeros(len(params)),
+                            params.names, frame_name="tracker",
+                            frame_position_mm=(3500.0, -2000.0, 1500.0),
+                            frame_rotation_deg=(0.0, 0.0, 30.0), weight=ArmWeight.nominal(robot))
+    path = tmp_path / f"{robot.mjcf_path.stem}-every-kind.csv"
+    write_identified_model(path, model)
+    return path
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory):
+    """(name, identified.csv) of the committed examples and of models deviating in every kind."""
+    folder = tmp_path_factory.mktemp("every_kind")
+    return {"example-cell": RESULTS / "example-cell" / "identified.csv",
+            "example-combined": RESULTS / "example-combined" / "identified.csv",
+            "kr270-every-kind": _every_kind(load_robot(KR270_MJCF), folder, 1),
+            "fanuc-every-kind": _every_kind(load_robot(FANUC), folder, 2)}
+
+
+@pytest.fixture(scope="module")
+def exported(cases, tmp_path_factory):
+    """Each case's identified model, the poses (controller angles and the files' model angles) and
+    its MJCF, scene and URDF files."""
+    out = {}
+    for name, identified in cases.items():
+        folder = tmp_path_factory.mktemp(name)
+        model = read_identified_model(identified)
+        robot = model.robot
+        rng = np.random.default_rng(7)
+        table = PoseSet.unloaded(robot.random_configurations(rng, POSES)).to_frame(robot)
+        experiments = PoseSet.from_frame(table, robot)  # the identified model's input
+        q_controller = robot.from_table_units(table[list(robot.joint_columns)].to_numpy())
+        q_file = robot.from_controller(q_controller)  # the files' joint values: the model's
+        mjcf, urdf = folder / "calibrated.xml", folder / "calibrated.urdf"
+        _export(identified, mjcf)
+        _export(identified, urdf)
+        out[name] = dict(model=model, experiments=experiments, q_controller=q_controller,
+                         q_file=q_file, mjcf=mjcf, scene=folder / "calibrated_scene.xml",
+                         urdf=urdf)
+    return out
+
+
+def _predicted(model, experiments, frame, weight=True):
+    """The identified model's positions of every target, {target: (m, 3)} [mm]."""
+    if not weight:
+        model = dataclasses.replace(model, weight=None)
+    out = {}
+    for t, target in enumerate(model.robot.targets):
+        rows = PoseSet(experiments.q_rad, Wrench.from_array(np.zeros((len(experiments), 6))),
+                       np.full(len(experiments), t))
+        out[target] = model.predict_mm(rows, frame=frame)
+    return out
+
+
+def _mujoco_positions(path, q, targets, statics: bool, frame_body: str | None = None,
+                      is_site: bool = True):
+    """Targets by MuJoCo from a file, {target: (m, 3)} [mm]: at the joint values, or where the
+    position actuators (ctrl = q), the joint springs and gravity balance (a fixed point on
+    MuJoCo's own forces, joints the file states rigid held at their command)."""
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    stiffness = np.inf * np.ones(model.nq)
+    servo = -np.ones(model.nq, dtype=int)
+    if statics:
+        stiffness = np.array(model.numeric("testbed:stiffness_Nm_per_rad").data)
+        for a in range(model.nu):
+            servo[model.jnt_qposadr[model.actuator_trnid[a, 0]]] = a
+    soft = np.isfinite(stiffness)
+    out = {target: np.empty((len(q), 3)) for target in targets}
+    for i, command in enumerate(q):
+        data.qpos[:] = command
+        data.ctrl[servo[soft]] = command[soft]
+        for _ in range(100 if statics and soft.any() else 0):
+            mujoco.mj_forward(model, data)
+            force = data.qfrc_actuator + data.qfrc_passive - data.qfrc_bias
+            step = force[soft] / model.actuator_gainprm[servo[soft], 0]
+            data.qpos[soft] += step
+            if np.max(np.abs(step)) < _SETTLED_RAD:
+                break
+        else:
+            assert not (statics and soft.any()), "the statics did not settle"
+        mujoco.mj_kinematics(model, data)
+        origin, axes = np.zeros(3), np.eye(3)
+        if frame_body is not None:
+            origin, axes = data.body(frame_body).xpos, data.body(frame_body).xmat.reshape(3, 3)
+        for target in targets:
+            where = data.site(target).xpos if is_site else data.body(target).xpos
+            out[target][i] = 1000.0 * axes.T @ (where - origin)
+    return out
+
+
+def _urdf_statements(text: str):
+    """The joint stiffness (per joint, in order) and the compensator the URDF's comments state."""
+    stiffness = [float(s) for s in re.findall(r"<!-- testbed:stiffness_Nm_per_rad (\S+)", text)]
+    law = re.search(r"on (\S+), a torsion spring applying (\S+) \+ (\S+) \(q - (\S+)\)", text)
+    return np.array(stiffness), law
+
+
+def _pinocchio_positions(model, q, targets, frame: str | None = None, statics=None):
+    """Targets by pinocchio, {target: (m, 3)} [mm]; ``statics`` = (stiffness, compensator joint,
+    torque at reference, rate, reference, gravity): the equilibrium of the springs and the
+    engine's generalised gravity."""
+    data = model.createData()
+    out = {target: np.empty((len(q), 3)) for target in targets}
+    for i, command in enumerate(q):
+        qe = command.copy()
+        if statics is not None:
+            stiffness, joint, torque, rate, reference = statics
+            soft = np.isfinite(stiffness)
+            for _ in range(100):
+                spring = np.zeros(model.nv)
+                if joint is not None:
+                    spring[joint] = torque + rate * (qe[joint] - reference)
+                gravity = pin.computeGeneralizedGravity(model, data, qe)
+                new = command + np.where(soft, (spring - gravity) / stiffness, 0.0)
+                step, qe = np.max(np.abs(new - qe)), new
+                if step < _SETTLED_RAD:
+                    break
+            else:
+                raise AssertionError("the statics did not settle")
+        pin.framesForwardKinematics(model, data, qe)
+        base = pin.SE3.Identity() if frame is None else data.oMf[model.getFrameId(frame)]
+        for target in targets:
+            out[target][i] = 1000.0 * base.actInv(data.oMf[model.getFrameId(target)]).translation
+    return out
+
+
+def _worst(got, expected) -> float:
+    return max(float(np.max(np.abs(got[t] - expected[t]))) for t in expected)
+
+
+CASES = ("example-cell", "example-combined", "kr270-every-kind", "fanuc-every-kind")
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_the_mjcf_in_mujoco_puts_the_targets_where_the_identified_model_does(exported, name):
+    case = exported[name]
+    model, q = case["model"], case["q_file"]
+    targets = model.robot.targets
+    rigid = _predicted(model, case["experiments"], "base", weight=False)
+    assert _worst(_mujoco_positions(case["mjcf"], q, targets, statics=False), rigid) < TOLERANCE_MM
+    weighed = _predicted(model, case["experiments"], "base")
+    assert _worst(_mujoco_positions(case["mjcf"], q, targets, statics=True), weighed) < TOLERANCE_MM
+    if model.weight is not None:  # the weight moves the targets: the statics are not idle
+        assert _worst(rigid, weighed) > 0.05
+    if model.frame_name == "tracker":  # the scene's tracker reads what the model predicts
+        seen = _mujoco_positions(case["scene"], q, targets, statics=True, frame_body="tracker")
+        assert _worst(seen, _predicted(model, case["experiments"], "tracker")) < TOLERANCE_MM
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_the_mjcf_and_the_urdf_in_pinocchio_put_the_targets_where_the_identified_model_does(
+        exported, name):
+    case = exported[name]
+    model, q = case["model"], case["q_file"]
+    targets = model.robot.targets
+    rigid = _predicted(model, case["experiments"], "base", weight=False)
+    from_mjcf = pin.buildModelFromMJCF(str(case["mjcf"]))
+    assert _worst(_pinocchio_positions(from_mjcf, q, targets), rigid) < TOLERANCE_MM
+    from_urdf = pin.buildModelFromUrdf(str(case["urdf"]))
+    assert _worst(_pinocchio_positions(from_urdf, q, targets), rigid) < TOLERANCE_MM
+    stiffness, law = _urdf_statements(case["urdf"].read_text())
+    assert stiffness.shape == (model.robot.n_joints,)
+    statics = None
+    if model.weight is not None:
+        from_urdf.gravity.linear = model.weight.gravity.gravity_m_per_s2
+        joint = model.robot.joint_names.index(law[1])
+        statics = (stiffness, joint, float(law[2]), float(law[3]), float(law[4]))
+    else:
+        from_urdf.gravity.linear = np.zeros(3)
+        statics = (stiffness, None, 0.0, 0.0, 0.0)
+    weighed = _predicted(model, case["experiments"], "base")
+    assert _worst(_pinocchio_positions(from_urdf, q, targets, statics=statics),
+                  weighed) < TOLERANCE_MM
+    if model.frame_name == "tracker":
+        seen = _pinocchio_positions(from_urdf, q, targets, frame="tracker", statics=statics)
+        assert _worst(seen, _predicted(model, case["experiments"], "tracker")) < TOLERANCE_MM
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_mujoco_loads_the_urdf_as_the_calibrated_robot(exported, name):
+    case = exported[name]
+    model = case["model"]
+    got = _mujoco_positions(case["urdf"], case["q_file"], model.robot.targets, statics=False,
+                            is_site=False)
+    assert _worst(got, _predicted(model, case["experiments"], "base", weight=False)) < TOLERANCE_MM
+
+
+def test_the_files_take_the_models_angles_not_the_controllers(exported):
+    """The FANUC's controller shows J3 from the horizontal: the files read at the controller's
+    angles put the SMR metres off, and the files say which angles they take."""
+    case = exported["fanuc-every-kind"]
+    model = case["model"]
+    assert not np.allclose(case["q_controller"], case["q_file"])
+    wrong = _mujoco_positions(case["mjcf"], case["q_controller"], ("smr",), statics=False)
+    rigid = _predicted(model, case["experiments"], "base", weight=False)
+    assert np.max(np.abs(wrong["smr"] - rigid["smr"])) > 100.0
+    for path in (case["mjcf"], case["urdf"]):
+        assert "JOINT VALUES ARE THE MODEL'S ANGLES, NOT THE CONTROLLER'S" in path.read_text()
+        assert "q = C q_c + o" in path.read_text()
+
+
+def test_the_mjcf_states_the_identified_stiffness_the_testbed_reads(exported):
+    case = exported["example-cell"]
+    model = case["model"]
+    read = load_robot(case["mjcf"])
+    expected = np.full(model.robot.n_joints, np.inf)
+    for spec, value in zip(model.parameters.specs, model.estimate, strict=True):
+        if spec.kind == "compliance":
+            expected[spec.index] = 1.0 / value
+    assert np.array_equal(read.stiffness_Nm_per_rad, expected)
+    assert np.isinf(expected[0])  # k1 was not identified: a1 is rigid
+
+
+def _refusal(argv, capsys) -> str:
+    status = run_testbed(argv)
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert "Traceback" not in err
+    return err
+
+
+def test_an_identified_model_of_a_changed_model_file_is_refused(tmp_path, capsys):
+    edited = tmp_path / "identified.csv"
+    text = (RESULTS / "example-cell" / "identified.csv").read_text()
+    edited.write_text(re.sub(r"robot_sha256,[0-9a-f]{64}", "robot_sha256," + "0" * 64, text))
+    out = tmp_path / "calibrated.xml"
+    err = _refusal(["export-model", "--identified", str(edited), "--format", "mjcf", "--out",
+                    str(out)], capsys)
+    assert "SHA-256 differs" in err and "identify again" in err
+    assert not out.exists()
+
+
+def test_an_identified_model_of_another_robot_is_refused(tmp_path, capsys):
+    edited = tmp_path / "identified.csv"
+    sha = __import__("hashlib").sha256(FANUC.read_bytes()).hexdigest()
+    text = (RESULTS / "example-cell" / "identified.csv").read_text()
+    text = re.sub(r"robot_sha256,[0-9a-f]{64}", f"robot_sha256,{sha}", text)
+    edited.write_text(text.replace("setting,robot,,", "setting,robot,assets/fanuc_r2000ic_165f/"
+                                   "r2000ic_165f.xml,"))
+    err = _refusal(["export-model", "--identified", str(edited), "--format", "urdf", "--out",
+                    str(tmp_path / "calibrated.urdf")], capsys)
+    assert "is not a parameter of r2000ic_165f.xml" in err
+
+
+def test_an_unknown_format_is_refused_with_the_formats(tmp_path, capsys):
+    err = _refusal(["export-model", "--identified", str(RESULTS / "example-cell" /
+                                                         "identified.csv"),
+                    "--format", "sdf", "--out", str(tmp_path / "calibrated.sdf")], capsys)
+    assert "invalid choice: 'sdf'" in err and "'mjcf', 'urdf'" in err
+
+
+def test_a_geom_urdf_cannot_hold_is_refused_before_anything_is_written(tmp_path, capsys):
+    robot_file = tmp_path / "kr270_ellipsoid.xml"
+    text = KR270_MJCF.read_text()
+    robot_file.write_text(text.replace('<body name="link_1"', '<geom name="egg" type="ellipsoid" '
+                                       'size="0.1 0.2 0.3" contype="0" conaffinity="0"/>\n'
+                                       '    <body name="link_1"', 1))
+    shutil.copy(KR270_MJCF.parent / "scene.xml", tmp_path / "scene.xml")
+    robot = load_robot(robot_file)
+    params = robot.parameter_set("paper9")
+    model = IdentifiedModel(robot, "geometric", params, np.full(len(params), 1e-3),
+                            np.zeros(len(params)), params.names)
+    identified = tmp_path / "identified.csv"
+    write_identified_model(identified, model)
+    out = tmp_path / "calibrated.urdf"
+    err = _refusal(["export-model", "--identified", str(identified), "--format", "urdf", "--out",
+                    str(out)], capsys)
+    assert "geom 'egg' is a ellipsoid" in err and "--format mjcf" in err
+    assert not out.exists()
+    _export(identified, tmp_path / "calibrated.xml")  # MJCF takes it
