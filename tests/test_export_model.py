@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
+from robot_files import write_test_arm
 
 from testbed.__main__ import main as run_testbed
 from testbed.estimator.arm_weight import ArmWeight
@@ -34,6 +35,10 @@ from testbed.robot.wrench import Wrench
 
 RESULTS = ASSETS_DIR.parent / "results"
 FANUC = ASSETS_DIR / "fanuc_r2000ic_165f" / "r2000ic_165f.xml"
+# the KR 270's SMR and two more targets beside it (tests/test_several_targets.py's)
+_SMR = '<site name="smr" pos="0.1 0 0.25" size="0.0191" material="smr" group="2"/>'
+_MORE = ('<site name="smr_b" pos="-0.08 0.06 0.22" size="0.0191"/>'
+         '<site name="smr_c" pos="0.02 -0.1 0.18" size="0.0191"/>')
 POSES = 1000
 TOLERANCE_MM = 1e-6
 _SETTLED_RAD = 1e-15  # the equilibrium's last step, far below what moves a target by 1e-6 mm
@@ -69,10 +74,14 @@ def _every_kind(robot, tmp_path, seed: int):
 def cases(tmp_path_factory):
     """(name, identified.csv) of the committed examples and of models deviating in every kind."""
     folder = tmp_path_factory.mktemp("every_kind")
+    three = folder / "kr270_three.xml"  # a tool with three targets
+    three.write_text(KR270_MJCF.read_text().replace(_SMR, _SMR + _MORE))
     return {"example-cell": RESULTS / "example-cell" / "identified.csv",
             "example-combined": RESULTS / "example-combined" / "identified.csv",
             "kr270-every-kind": _every_kind(load_robot(KR270_MJCF), folder, 1),
-            "fanuc-every-kind": _every_kind(load_robot(FANUC), folder, 2)}
+            "fanuc-every-kind": _every_kind(load_robot(FANUC), folder, 2),
+            "three-targets-every-kind": _every_kind(load_robot(three), folder, 3),
+            "test-arm-every-kind": _every_kind(load_robot(write_test_arm(folder)), folder, 4)}
 
 
 @pytest.fixture(scope="module")
@@ -98,16 +107,18 @@ def exported(cases, tmp_path_factory):
     return out
 
 
-def _predicted(model, experiments, frame, weight=True):
-    """The identified model's positions of every target, {target: (m, 3)} [mm]."""
-    if not weight:
-        model = dataclasses.replace(model, weight=None)
-    out = {}
-    for t, target in enumerate(model.robot.targets):
-        rows = PoseSet(experiments.q_rad, Wrench.from_array(np.zeros((len(experiments), 6))),
-                       np.full(len(experiments), t))
-        out[target] = model.predict_mm(rows, frame=frame)
-    return out
+def _predicted(case, frame, weight=True):
+    """The identified model's positions of every target, {target: (m, 3)} [mm] (each asked once
+    per case: the tests share them)."""
+    key = ("predicted", frame, weight)
+    if key not in case:
+        model = case["model"] if weight else dataclasses.replace(case["model"], weight=None)
+        experiments, case[key] = case["experiments"], {}
+        for t, target in enumerate(model.robot.targets):
+            rows = PoseSet(experiments.q_rad, Wrench.from_array(np.zeros((len(experiments), 6))),
+                           np.full(len(experiments), t))
+            case[key][target] = model.predict_mm(rows, frame=frame)
+    return case[key]
 
 
 def _mujoco_positions(path, q, targets, statics: bool, frame_body: str | None = None,
@@ -187,7 +198,8 @@ def _worst(got, expected) -> float:
     return max(float(np.max(np.abs(got[t] - expected[t]))) for t in expected)
 
 
-CASES = ("example-cell", "example-combined", "kr270-every-kind", "fanuc-every-kind")
+CASES = ("example-cell", "example-combined", "kr270-every-kind", "fanuc-every-kind",
+         "three-targets-every-kind", "test-arm-every-kind")
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -195,15 +207,15 @@ def test_the_mjcf_in_mujoco_puts_the_targets_where_the_identified_model_does(exp
     case = exported[name]
     model, q = case["model"], case["q_file"]
     targets = model.robot.targets
-    rigid = _predicted(model, case["experiments"], "base", weight=False)
+    rigid = _predicted(case, "base", weight=False)
     assert _worst(_mujoco_positions(case["mjcf"], q, targets, statics=False), rigid) < TOLERANCE_MM
-    weighed = _predicted(model, case["experiments"], "base")
+    weighed = _predicted(case, "base")
     assert _worst(_mujoco_positions(case["mjcf"], q, targets, statics=True), weighed) < TOLERANCE_MM
     if model.weight is not None:  # the weight moves the targets: the statics are not idle
         assert _worst(rigid, weighed) > 0.05
     if model.frame_name == "tracker":  # the scene's tracker reads what the model predicts
         seen = _mujoco_positions(case["scene"], q, targets, statics=True, frame_body="tracker")
-        assert _worst(seen, _predicted(model, case["experiments"], "tracker")) < TOLERANCE_MM
+        assert _worst(seen, _predicted(case, "tracker")) < TOLERANCE_MM
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -212,27 +224,28 @@ def test_the_mjcf_and_the_urdf_in_pinocchio_put_the_targets_where_the_identified
     case = exported[name]
     model, q = case["model"], case["q_file"]
     targets = model.robot.targets
-    rigid = _predicted(model, case["experiments"], "base", weight=False)
+    rigid = _predicted(case, "base", weight=False)
     from_mjcf = pin.buildModelFromMJCF(str(case["mjcf"]))
     assert _worst(_pinocchio_positions(from_mjcf, q, targets), rigid) < TOLERANCE_MM
     from_urdf = pin.buildModelFromUrdf(str(case["urdf"]))
     assert _worst(_pinocchio_positions(from_urdf, q, targets), rigid) < TOLERANCE_MM
     stiffness, law = _urdf_statements(case["urdf"].read_text())
     assert stiffness.shape == (model.robot.n_joints,)
-    statics = None
-    if model.weight is not None:
-        from_urdf.gravity.linear = model.weight.gravity.gravity_m_per_s2
-        joint = model.robot.joint_names.index(law[1])
-        statics = (stiffness, joint, float(law[2]), float(law[3]), float(law[4]))
-    else:
-        from_urdf.gravity.linear = np.zeros(3)
-        statics = (stiffness, None, 0.0, 0.0, 0.0)
-    weighed = _predicted(model, case["experiments"], "base")
+    stated = re.search(r"Weight: gravity \[(\S+), (\S+), (\S+)\]", case["urdf"].read_text())
+    gravity = np.zeros(3) if stated is None else np.array([float(g) for g in stated.groups()])
+    assert (stated is None) == (model.weight is None)
+    from_urdf.gravity.linear = gravity
+    statics = (stiffness, None, 0.0, 0.0, 0.0)
+    assert (law is not None) == (model.weight is not None and model.weight.compensator is not None)
+    if law is not None:
+        statics = (stiffness, model.robot.joint_names.index(law[1]), float(law[2]),
+                   float(law[3]), float(law[4]))
+    weighed = _predicted(case, "base")
     assert _worst(_pinocchio_positions(from_urdf, q, targets, statics=statics),
                   weighed) < TOLERANCE_MM
     if model.frame_name == "tracker":
         seen = _pinocchio_positions(from_urdf, q, targets, frame="tracker", statics=statics)
-        assert _worst(seen, _predicted(model, case["experiments"], "tracker")) < TOLERANCE_MM
+        assert _worst(seen, _predicted(case, "tracker")) < TOLERANCE_MM
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -241,17 +254,17 @@ def test_mujoco_loads_the_urdf_as_the_calibrated_robot(exported, name):
     model = case["model"]
     got = _mujoco_positions(case["urdf"], case["q_file"], model.robot.targets, statics=False,
                             is_site=False)
-    assert _worst(got, _predicted(model, case["experiments"], "base", weight=False)) < TOLERANCE_MM
+    assert _worst(got, _predicted(case, "base", weight=False)) < TOLERANCE_MM
 
 
 def test_the_files_take_the_models_angles_not_the_controllers(exported):
     """The FANUC's controller shows J3 from the horizontal: the files read at the controller's
     angles put the SMR metres off, and the files say which angles they take."""
     case = exported["fanuc-every-kind"]
-    model = case["model"]
+    assert case["model"].robot.controller is not None
     assert not np.allclose(case["q_controller"], case["q_file"])
     wrong = _mujoco_positions(case["mjcf"], case["q_controller"], ("smr",), statics=False)
-    rigid = _predicted(model, case["experiments"], "base", weight=False)
+    rigid = _predicted(case, "base", weight=False)
     assert np.max(np.abs(wrong["smr"] - rigid["smr"])) > 100.0
     for path in (case["mjcf"], case["urdf"]):
         assert "JOINT VALUES ARE THE MODEL'S ANGLES, NOT THE CONTROLLER'S" in path.read_text()

@@ -50,7 +50,8 @@ def urdf_text(robot: CalibratedRobot) -> str:
     """The URDF text of the calibrated robot."""
     model = robot.compile()
     data = mujoco.MjData(model)
-    mujoco.mj_kinematics(model, data)  # qpos = 0: the URDF's zero
+    data.qpos[:] = 0.0  # the URDF's zero (MjData starts at qpos0, the joints' ref)
+    mujoco.mj_kinematics(model, data)
     frames = _link_frames(model, data)
     name = mujoco.mj_id2name
     lines = ['<?xml version="1.0"?>', "<!--"]
