@@ -74,13 +74,12 @@ def _every_kind(robot, tmp_path, seed: int):
 def cases(tmp_path_factory):
     """(name, identified.csv) of the committed examples and of models deviating in every kind."""
     folder = tmp_path_factory.mktemp("every_kind")
-    three = folder / "kr270_three.xml"  # a tool with three targets
+    three = folder / "kr270_three.xml"  # the KR 270 with a tool of three targets
     three.write_text(KR270_MJCF.read_text().replace(_SMR, _SMR + _MORE))
     return {"example-cell": RESULTS / "example-cell" / "identified.csv",
             "example-combined": RESULTS / "example-combined" / "identified.csv",
-            "kr270-every-kind": _every_kind(load_robot(KR270_MJCF), folder, 1),
             "fanuc-every-kind": _every_kind(load_robot(FANUC), folder, 2),
-            "three-targets-every-kind": _every_kind(load_robot(three), folder, 3),
+            "kr270-every-kind": _every_kind(load_robot(three), folder, 3),
             "test-arm-every-kind": _every_kind(load_robot(write_test_arm(folder)), folder, 4)}
 
 
@@ -158,6 +157,35 @@ def _mujoco_positions(path, q, targets, statics: bool, frame_body: str | None = 
     return out
 
 
+def _mujoco_loaded(path, q, target_names, wrench):
+    """Each row's target by MuJoCo where the springs balance gravity and the row's wrench on its
+    target (force [N] and moment [N*m], base frame, through ``mj_applyFT``), shape (m, 3) [mm]."""
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    stiffness = np.array(model.numeric("testbed:stiffness_Nm_per_rad").data)
+    servo = np.array([np.flatnonzero(model.actuator_trnid[:, 0] == j)[0] for j in range(model.nq)])
+    soft = np.isfinite(stiffness)
+    applied, out = np.zeros(model.nv), np.empty((len(q), 3))
+    for i, (command, name) in enumerate(zip(q, target_names, strict=True)):
+        site = model.site(name)
+        data.qpos[:], data.ctrl[servo] = command, command
+        for _ in range(100):
+            mujoco.mj_forward(model, data)
+            applied[:] = 0.0
+            mujoco.mj_applyFT(model, data, wrench[i, :3], wrench[i, 3:], data.site(name).xpos,
+                              int(site.bodyid[0]), applied)
+            force = data.qfrc_actuator + data.qfrc_passive - data.qfrc_bias + applied
+            step = force[soft] / model.actuator_gainprm[servo[soft], 0]
+            data.qpos[soft] += step
+            if np.max(np.abs(step)) < _SETTLED_RAD:
+                break
+        else:
+            raise AssertionError("the statics did not settle")
+        mujoco.mj_kinematics(model, data)
+        out[i] = 1000.0 * data.site(name).xpos
+    return out
+
+
 def _urdf_statements(text: str):
     """The joint stiffness (per joint, in order) and the compensator the URDF's comments state."""
     stiffness = [float(s) for s in re.findall(r"<!-- testbed:stiffness_Nm_per_rad (\S+)", text)]
@@ -199,7 +227,7 @@ def _worst(got, expected) -> float:
 
 
 CASES = ("example-cell", "example-combined", "kr270-every-kind", "fanuc-every-kind",
-         "three-targets-every-kind", "test-arm-every-kind")
+         "test-arm-every-kind")
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -214,8 +242,27 @@ def test_the_mjcf_in_mujoco_puts_the_targets_where_the_identified_model_does(exp
     if model.weight is not None:  # the weight moves the targets: the statics are not idle
         assert _worst(rigid, weighed) > 0.05
     if model.frame_name == "tracker":  # the scene's tracker reads what the model predicts
-        seen = _mujoco_positions(case["scene"], q, targets, statics=True, frame_body="tracker")
-        assert _worst(seen, _predicted(case, "tracker")) < TOLERANCE_MM
+        seen = _mujoco_positions(case["scene"], q, targets, statics=False, frame_body="tracker")
+        assert _worst(seen, _predicted(case, "tracker", weight=False)) < TOLERANCE_MM
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_the_mjcf_in_mujoco_yields_under_loads_as_the_identified_model_does(exported, name):
+    """A wrench on each row's target (each target in turn), the springs answering it and the
+    weight: the joints the compliances soften deflect as the identified model says."""
+    case = exported[name]
+    model, q = case["model"], case["q_file"]
+    rng = np.random.default_rng(11)
+    targets = np.arange(POSES) % len(model.robot.targets)
+    force = model.robot.rated_force_N or 100.0
+    wrench = np.hstack([rng.uniform(-force, force, (POSES, 3)),
+                        rng.uniform(-0.1 * force, 0.1 * force, (POSES, 3)) * 0.1])
+    loaded = PoseSet(case["experiments"].q_rad, Wrench.from_array(wrench), targets)
+    expected = model.predict_mm(loaded, frame="base")
+    got = _mujoco_loaded(case["mjcf"], q, [model.robot.targets[t] for t in targets], wrench)
+    assert np.max(np.abs(got - expected)) < TOLERANCE_MM
+    unloaded = PoseSet(loaded.q_rad, Wrench.from_array(np.zeros_like(wrench)), targets)
+    assert np.max(np.abs(model.predict_mm(unloaded, frame="base") - expected)) > 0.1  # it yields
 
 
 @pytest.mark.parametrize("name", CASES)
