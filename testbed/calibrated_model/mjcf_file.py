@@ -184,26 +184,41 @@ def _edit_statements(root: ET.Element, robot: CalibratedRobot) -> None:
     custom = root.find("custom")
     if custom is None:
         custom = ET.SubElement(root, "custom")
+    data = " ".join("inf" if not np.isfinite(s) else repr(float(s))
+                    for s in robot.stiffness_Nm_per_rad)
+    stiffness = ET.Element("numeric", name=_STIFFNESS_NUMERIC, data=data)
     children = list(custom)
+    where, tail = len(children), "\n  "
     for i, element in enumerate(children):
         if element.get("name") in (_KP_IS_STIFFNESS_TEXT, _STIFFNESS_NUMERIC):
+            where, tail = i, element.tail
             custom.remove(element)
             before = children[i - 1] if i else None
             if before is not None and before.tag is ET.Comment and "stiffness" in before.text:
-                before.text = (" The joint stiffness of the calibrated robot: the identified one, "
-                               f"{_STIFFNESS_NUMERIC} below (the header says how it is held). ")
-    stiffness = ET.SubElement(custom, "numeric", name=_STIFFNESS_NUMERIC,
-                              data=" ".join("inf" if not np.isfinite(s) else repr(float(s))
-                                            for s in robot.stiffness_Nm_per_rad))
-    stiffness.tail = "\n  "
+                before.text = (" The joint stiffness of the calibrated robot: the identified one "
+                               "(the header says how it is held). ")
+    if where == len(children) and children:
+        children[-1].tail = "\n    "
+    stiffness.tail = tail
+    custom.insert(where, stiffness)
+    _edit_compensator(custom, robot)
+
+
+def _edit_compensator(custom: ET.Element, robot: CalibratedRobot) -> None:
+    """The compensator's law with its reference on the file's joint coordinate."""
     law = robot.compensator
     if law is None:
         return
     data = f"{law.joint + 1} " + _numbers([law.reference_rad, law.torque_at_reference_Nm,
                                            law.rate_Nm_per_rad, law.share])
-    for element in custom:
+    note = ET.Comment(" Calibrated: the law of identified.csv on this file's joint coordinate, "
+                      "its reference lowered by the joint's identified zero offset (baked into "
+                      "the link). ")
+    for i, element in enumerate(list(custom)):
         if element.get("name") == _COMPENSATOR_NUMERIC:
             element.set("data", data)
+            note.tail = element.tail if element.tail else "\n    "
+            custom.insert(i, note)
             return
     ET.SubElement(custom, "numeric", name=_COMPENSATOR_NUMERIC, data=data).tail = "\n  "
 
@@ -277,6 +292,9 @@ def _scene_text(robot: CalibratedRobot, robot_file: str) -> str:
         body = ET.SubElement(worldbody, "body", name="tracker",
                              pos=_numbers(tracker[:3, 3] / MM_PER_M), quat=_numbers(quat))
         ET.SubElement(body, "site", name="tracker", size="0.05", rgba="1 0.5 0 1")
+        ET.indent(body, space="  ", level=2)
+        if len(worldbody) > 1:  # the new body on a line of its own, as the ones before it
+            worldbody[-2].tail = "\n    "
         body.tail = "\n  "
         note = ("The body 'tracker' is the tracker frame at its identified placement in the "
                 "robot's base frame (the world here): a point's coordinates in its frame are "

@@ -31,6 +31,9 @@ def provenance_lines(robot: CalibratedRobot, file_format: str) -> list[str]:
     if identified.merged:
         lines.append("Held at nominal, merged into identified parameters: " + ", ".join(
             f"{name} into {into}" for name, into in identified.merged) + ".")
+    if identified.unseen:
+        lines.append("Held at nominal, seen by no measurement: " + ", ".join(identified.unseen)
+                     + ".")
     lines += ["", "Joint stiffness [N*m/rad] ([N/m] for a slide), 1/k of the identified "
               "compliance k; inf: held rigid (its compliance not identified):",
               "  " + ", ".join(f"{name} {_stiffness(s)}"

@@ -229,7 +229,7 @@ def _joint(model: mujoco.MjModel, robot: CalibratedRobot, body: int, parent: int
     stiffness = robot.stiffness_Nm_per_rad[chain]
     unit = "N/m" if slide else "N*m/rad"
     told = ("inf (held rigid: compliance not identified)" if not np.isfinite(stiffness) else
-            f"{float(stiffness)!r} {unit} (compliance {1.0 / stiffness!r} "
+            f"{float(stiffness)!r} {unit} (compliance {float(1.0 / stiffness)!r} "
             f"{'m/N' if slide else 'rad/(N*m)'})")
     lines = [f"  <joint name={quoteattr(name)} type=\"{kind}\">",
              f"    <!-- testbed:stiffness_Nm_per_rad {told}; its value is the model's angle, "
