@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import re
-import shutil
 
 import mujoco
 import numpy as np
@@ -368,22 +367,45 @@ def test_an_unknown_format_is_refused_with_the_formats(tmp_path, capsys):
     assert "invalid choice: 'sdf'" in err and "'mjcf', 'urdf'" in err
 
 
-def test_a_geom_urdf_cannot_hold_is_refused_before_anything_is_written(tmp_path, capsys):
-    robot_file = tmp_path / "kr270_ellipsoid.xml"
+_CUBE_OBJ = "".join(f"v {x} {y} {z}\n" for z in (-0.05, 0.05) for x, y in
+                    ((-0.05, -0.05), (0.05, -0.05), (0.05, 0.05), (-0.05, 0.05)))
+_CUBE_OBJ += "".join(f"f {a} {b} {c}\n" for a, b, c in
+                     ((1, 3, 2), (1, 4, 3), (5, 6, 7), (5, 7, 8), (1, 2, 6), (1, 6, 5), (2, 3, 7),
+                      (2, 7, 6), (3, 4, 8), (3, 8, 7), (4, 1, 5), (4, 5, 8)))
+
+
+def test_a_mesh_goes_into_the_mjcf_but_is_refused_by_the_urdf_before_anything_is_written(
+        tmp_path, capsys):
+    """A user's robot file with a mesh in a folder of its own: the calibrated MJCF, written
+    elsewhere, still finds it; the URDF export refuses it with the fix."""
+    robot_folder, out_folder = tmp_path / "robot", tmp_path / "calibrated"
+    (robot_folder / "meshes").mkdir(parents=True)
+    (robot_folder / "meshes" / "cube.obj").write_text(_CUBE_OBJ)
     text = KR270_MJCF.read_text()
-    robot_file.write_text(text.replace('<body name="link_1"', '<geom name="egg" type="ellipsoid" '
-                                       'size="0.1 0.2 0.3" contype="0" conaffinity="0"/>\n'
-                                       '    <body name="link_1"', 1))
-    shutil.copy(KR270_MJCF.parent / "scene.xml", tmp_path / "scene.xml")
+    text = text.replace('autolimits="true"/>', 'autolimits="true" meshdir="meshes"/>', 1)
+    text = text.replace("<asset>", '<asset>\n    <mesh name="cube" file="cube.obj"/>', 1)
+    text = text.replace('<body name="link_1"', '<geom name="cover" type="mesh" mesh="cube" '
+                        'contype="0" conaffinity="0"/>\n    <body name="link_1"', 1)
+    robot_file = robot_folder / "kr270_mesh.xml"
+    robot_file.write_text(text)
     robot = load_robot(robot_file)
     params = robot.parameter_set("paper9")
     model = IdentifiedModel(robot, "geometric", params, np.full(len(params), 1e-3),
                             np.zeros(len(params)), params.names)
-    identified = tmp_path / "identified.csv"
+    identified = robot_folder / "identified.csv"
     write_identified_model(identified, model)
-    out = tmp_path / "calibrated.urdf"
+    out = out_folder / "calibrated.urdf"
     err = _refusal(["export-model", "--identified", str(identified), "--format", "urdf", "--out",
                     str(out)], capsys)
-    assert "geom 'egg' is a ellipsoid" in err and "--format mjcf" in err
+    assert "geom 'cover' is a mesh" in err and "--format mjcf" in err
     assert not out.exists()
-    _export(identified, tmp_path / "calibrated.xml")  # MJCF takes it
+    _export(identified, out_folder / "calibrated.xml")
+    scene = mujoco.MjModel.from_xml_path(str(out_folder / "calibrated_scene.xml"))
+    assert scene.nmesh == 1 and scene.mesh_vertnum[0] == 8
+
+
+def test_an_out_file_of_another_format_is_refused(tmp_path, capsys):
+    err = _refusal(["export-model", "--identified", str(RESULTS / "example-cell" /
+                                                         "identified.csv"),
+                    "--format", "urdf", "--out", str(tmp_path / "calibrated.xml")], capsys)
+    assert "a urdf file ends in .urdf; name it calibrated.urdf" in err
