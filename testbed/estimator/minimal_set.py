@@ -33,8 +33,13 @@ _KNOWN_FREE = "placements+offsets"
 SET_POSES = 200  # random poses of identifiable_set: a few times the parameters of a 7R arm
 SET_SEED = 12  # its seed, fixed: the set of a robot file is one answer, not a draw
 # Preference of the base columns: engineers calibrate zero offsets and link lengths; the redundant
-# rotations and SMR coordinates merge into them (base_parameters, "Which columns").
-_PREFERENCE = {"offset": 0, "length": 1, "rotation": 2, "frame": 3.5, "compliance": 4}
+# rotations and SMR coordinates merge into them (base_parameters, "Which columns"). The base frame's
+# placement comes before the joints' turns: at nominal (rigid) the registration's tilt and the first
+# joint's placement turn move the targets alike, but under the arm's weight only the joint's tilts
+# the arm against gravity, so the sag tells them apart by k·tilt. The registration's, which every
+# tracker has (0.5° in docs/cell.md), is kept: with the joint's kept instead, a 0.5° registration
+# error would leave 0.04-0.09 mm unmodelled on the four arms of assets/ (tests/test_exact_recovery.py).
+_PREFERENCE = {"offset": 0, "length": 1, "frame": 1.5, "rotation": 2, "compliance": 4}
 _AXIS = "xyz"
 _SETS: dict[tuple, MinimalSet] = {}  # minimal_of's answers by robot file hash and selection
 
@@ -57,7 +62,8 @@ def random_experiments(robot: RobotModel, n: int, rng: np.random.Generator,
 
 def preferred_order(params: ParameterSet) -> ParameterSet:
     """The set's parameters in the order of preference: zero offsets, placement translations,
-    placement rotations, the SMR's coordinates, compliances, each in chain order."""
+    the base frame's placement, placement rotations, the SMR's coordinates, compliances, each in
+    chain order."""
     n = params.space.n_joints
 
     def rank(spec: ParameterSpec):
