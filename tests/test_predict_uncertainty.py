@@ -141,6 +141,21 @@ def test_the_committed_cell_example_predicts_its_own_plan_to_its_residual_rms(ex
     assert np.sqrt(np.mean((measured - weightless.predict_mm(experiments))**2)) > 0.3
 
 
+def test_the_predict_command_on_the_committed_cell_example_reads_its_plan_to_the_fits_rms(
+        example_fit, robot, tmp_path, capsys):
+    """What a user runs: ``predict`` with the committed identified.csv on the committed plan.csv,
+    against the committed measurements of that plan."""
+    _, result = example_fit
+    out = tmp_path / "predicted.csv"
+    assert predict_command.main(["--identified", str(EXAMPLE / "identified.csv"), "--poses",
+                                 str(EXAMPLE / "plan.csv"), "--out", str(out)]) == 0
+    assert "with the arm's weight as fitted" in capsys.readouterr().out
+    _, measured, _ = read_measurements(EXAMPLE / "measurements.csv", robot)
+    residuals = measured - pd.read_csv(out)[list(POSITION_COLUMNS)].to_numpy()
+    assert np.sqrt(np.mean(residuals**2)) == pytest.approx(result.rms_mm, rel=1e-6)
+    assert np.max(np.linalg.norm(residuals, axis=1)) < 5 * result.rms_mm
+
+
 def _without(path: Path, *prefixes: str) -> None:
     """Delete the lines of ``path`` that start with any of ``prefixes``."""
     lines = path.read_text().splitlines(keepends=True)
