@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from robot_files import ASSET_ARMS
+from threadpoolctl import threadpool_limits
 
 from testbed.campaign.config import load_config
 from testbed.cli import identify, measure, predict
@@ -33,6 +34,15 @@ TOLERANCE_MM = 1e-6
 FIT_POSES, NEW_POSES = 15, 60  # 45 fitted rows for the 38 (43 on the iiwa 14) parameters
 COMPLIANCE_SCALE = 1.25  # the truth's compliances against the model file's
 _SMR_SITE = re.compile(r'<site name="smr" pos="([^"]*)"[^>]*/>')
+
+
+@pytest.fixture(autouse=True)
+def _one_blas_thread():
+    """The minimal sets factorise 1,800 rows per arm: on two cores shared by two test workers, a
+    BLAS thread pool per worker makes each QR 15-35 times slower than one thread does (130-270
+    ms against 8 ms for 1,800 x 50 on this testbed's machine)."""
+    with threadpool_limits(limits=1):
+        yield
 
 
 def _copy(arm: str, folder: Path) -> Path:
