@@ -4,11 +4,12 @@ Each arm of assets/ is copied with three targets on its tool (``smr``, ``smr_b``
 controller coupling (the FANUC's own J2/J3; on the others q3_model = q3_controller +
 q2_controller, stated in the copy), so plan and measurement files carry controller angles. The
 truth, drawn by ``measure`` from the configuration's ``[truth]``: every parameter the minimal set
-keeps off nominal (joint placements and offsets, each target's placement), the compliances the
-arm's weight shows at 1.25 times the file's, the tracker misregistered (10 mm, 0.5° spreads), the
-links weighing with the 5 kg tool and, on the KR 270 and the FANUC, the A2 balancer. The model
-states the same weight. ``measure --sigma-mm 0`` → ``identify`` → ``predict`` on 60 new poses, each
-measuring the three targets, against what the same truth's tracker reads there.
+keeps off nominal (joint placements and offsets, each target's placement), the compliances at
+1.25 times the file's (the model starts rigid and identifies those the weight shows), the tracker
+misregistered (10 mm, 0.5° spreads), the links weighing with the 5 kg tool and, on the KR 270 and
+the FANUC, the balancer of the second axis. The model states the same weight.
+``measure --sigma-mm 0`` → ``identify`` → ``predict`` on 60 new poses, each measuring the three
+targets, against what the same truth's tracker reads there.
 """
 
 from __future__ import annotations
