@@ -41,6 +41,11 @@ class TruthSpec:
             (``registration_std_deg`` in TOML, in [deg]; docs/cell.md: 0.5°).
         smr_std_mm: Error of the SMR's centre on the tool, per axis, >= 0, in [mm]
             (docs/cell.md: 1 mm); 0 puts it exactly where the model file says.
+        mass_scale: The truth's links and tool weigh this times their stated masses, > 0 (1: as
+            stated; 1.1: 10 % heavier than the model's nominal masses); only with ``gravity``.
+        transmission_error_arcsec: Spread of every joint's gear-transmission error, >= 0, in
+            [arcsec]: the std of each harmonic's sine and cosine coefficient
+            (:mod:`testbed.truth.transmission_error`); 0 for none.
     """
 
     deviating: str = "paper9"
@@ -53,6 +58,8 @@ class TruthSpec:
     registration_std_rad: float = field(default=0.0,
                                         metadata=toml_key("registration_std_deg", degrees=True))
     smr_std_mm: float = 0.0
+    mass_scale: float = 1.0
+    transmission_error_arcsec: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.deviating, str) or self.deviating.strip():
@@ -74,6 +81,15 @@ class TruthSpec:
                    fix="give the spread of the tracker's registration error (0 for none)")
         check_real("[truth] smr_std_mm", self.smr_std_mm, 0.0, unit="mm",
                    fix="give the spread of the SMR centre's error on the tool (0 for none)")
+        check_real("[truth] mass_scale", self.mass_scale, 0.0, low_open=True,
+                   fix="give the factor on the stated masses (1 for as stated, 1.1 for 10 % heavier)")
+        if self.mass_scale != 1.0 and not self.gravity:
+            refuse("[truth] mass_scale", self.mass_scale, "scales the masses of a truth without "
+                   "gravity, whose links weigh nothing", "set [truth] gravity = true, or "
+                   "mass_scale = 1")
+        check_real("[truth] transmission_error_arcsec", self.transmission_error_arcsec, 0.0,
+                   3600.0, unit="arcsec", fix="give the spread of the gears' angle errors in "
+                   "arc-seconds (a few; 0 for none)")
         if self.compliances_rad_per_Nm is not None:
             k = check_reals("[truth] compliances_rad_per_Nm", self.compliances_rad_per_Nm, None,
                             "rad/(N*m)", "give one per joint (k1 ... k6 of the KR 270), or [] for "

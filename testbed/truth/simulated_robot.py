@@ -13,7 +13,11 @@ The model is the nominal MJCF edited through ``mujoco.MjSpec``:
 - gravity off unless the truth asks for it (Wu et al. model external loads only). With gravity on,
   every measurement includes the sag of the links under their own (estimated) masses, at zero load
   too: an unmodelled effect for an estimator whose model has no gravity; with gravity, optionally
-  the calibration tool's mass and the A2 weight compensator (:mod:`testbed.truth.gravity_loads`);
+  the calibration tool's mass and the A2 weight compensator (:mod:`testbed.truth.gravity_loads`),
+  all weighing the truth's ``mass_scale`` times their stated masses;
+- the gears' transmission errors, where the truth has them
+  (:mod:`testbed.truth.transmission_error`): each joint's servo holds the link at its command plus
+  the error at that command, before the springs and the loads act;
 - joint limits, contacts and the servos' force ranges off. The joint limits bound the *commands*
   (checked on input); a deflected arm may sit a hair beyond one. The collision geoms are for checking
   poses against a cell: adjacent links overlap in them by design, and a measurement involves no
@@ -75,8 +79,9 @@ class SimulatedRobot:
                         mass_scale: float = 1.0) -> SimulatedRobot:
         """The true robot as a scenario simulates it: under gravity with the cell's calibration
         tool and the robot's weight compensator (:func:`~testbed.truth.gravity_loads.cell_loads`),
-        its links and tool weighing ``mass_scale`` times their stated masses (a truth with gravity
-        only; :class:`~testbed.truth.gravity_loads.GravityLoads`)."""
+        its links and tool weighing ``mass_scale`` times the masses the truth weighs (its own
+        ``mass_scale`` times the stated ones; a truth with gravity only;
+        :class:`~testbed.truth.gravity_loads.GravityLoads`)."""
         loads = cell_loads(truth, robot)
         if mass_scale != 1.0:
             loads = dataclasses.replace(loads or GravityLoads(), mass_scale=mass_scale)
@@ -90,6 +95,7 @@ class SimulatedRobot:
             ConvergenceError: naming the configuration and the load that did not converge.
         """
         self.robot.check_configurations(experiments.q_rad)
+        experiments = self._transmitted(experiments)
         wrench = experiments.wrench.as_array
         if method == "statics" and experiments.target is not None:
             return self._each_target(experiments)
@@ -111,6 +117,15 @@ class SimulatedRobot:
                 self._settle = PhysicsSettle(self.model)
             return self._settle.settle(experiments.q_rad, wrench)
         raise InputError(f"unknown equilibrium method '{method}'; use 'statics' or 'settle'")
+
+    def _transmitted(self, experiments: PoseSet) -> PoseSet:
+        """The experiments with each command moved by the gears' error at it (the link's angle
+        before the springs act); unchanged for a truth without transmission errors."""
+        error = self.truth.transmission_error
+        if error is None:
+            return experiments
+        return dataclasses.replace(experiments,
+                                   q_rad=experiments.q_rad + error.angle_error_rad(experiments.q_rad))
 
     def _each_target(self, experiments: PoseSet) -> Equilibrium:
         """The static solve of each row at its target site (where its load acts, what is read)."""
@@ -147,7 +162,10 @@ def build_model(truth: TrueRobot, robot: RobotModel,
                              "gravity_loads")
         spec.option.gravity = np.zeros(3)
     else:
-        add_gravity_loads(spec, gravity_loads or GravityLoads(), robot)
+        loads = gravity_loads or GravityLoads()
+        if truth.mass_scale != 1.0:  # the truth's own factor, and any a study puts on top of it
+            loads = dataclasses.replace(loads, mass_scale=truth.mass_scale * loads.mass_scale)
+        add_gravity_loads(spec, loads, robot)
     spec.option.disableflags |= (
         mujoco.mjtDisableBit.mjDSBL_LIMIT | mujoco.mjtDisableBit.mjDSBL_CONTACT
     )

@@ -15,7 +15,10 @@ a campaign can be reproduced and audited; for the KR 270::
 
 ``tracker``, where the cell's tracker really stands, is present only when the truth misplaced it
 (docs/cell.md: the registration error); the SMR's true centre is in the deviation
-(``smr.x_mm`` …).
+(``smr.x_mm`` …). Two errors the estimator's model lacks are present only when the scenario asks
+for them (``[truth] mass_scale``, ``transmission_error_arcsec``): ``mass_scale``, the factor on
+the weight of the links and the tool, and ``transmission_error``, the gears' periodic angle errors
+(:mod:`testbed.truth.transmission_error`).
 
 The deviation lists the parameters the model file names (or all of ``geometric`` for a file that
 names none: ``"j2.x_mm"``, ``"j2.rot_y_rad"``, ``"j2.offset_rad"``, ``"smr.x_mm"`` …), and any
@@ -43,9 +46,11 @@ from testbed.scenario import TruthSpec
 from testbed.scenario.tracker import TrackerSpec
 from testbed.truth.laser_tracker import TrackerPlacement
 from testbed.truth.statics import check_compliances
+from testbed.truth.transmission_error import ARCSEC_RAD, TransmissionError
 
 FORMAT = "testbed-truth-1"
-_KEYS = ("format", "deviation", "compliances_rad_per_Nm", "gravity", "metadata", "tracker")
+_KEYS = ("format", "deviation", "compliances_rad_per_Nm", "gravity", "metadata", "tracker",
+         "mass_scale", "transmission_error")
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,6 +68,9 @@ class TrueRobot:
         metadata: Free-form provenance (scenario, seed), written to and read from the JSON file.
         tracker: Where the cell's tracker really stands (None: at its nominal placement). Not the
             robot, but drawn with it: the registration error is part of the simulated truth.
+        mass_scale: The factor on the weight of its links and tool, > 0 (1: the stated masses;
+            a truth with gravity only).
+        transmission_error: Its gears' periodic angle errors (None: none).
     """
 
     deviation: Deviation
@@ -70,6 +78,8 @@ class TrueRobot:
     gravity: bool = False
     metadata: dict = field(default_factory=dict, compare=False)
     tracker: TrackerPlacement | None = None
+    mass_scale: float = 1.0
+    transmission_error: TransmissionError | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.deviation, Deviation) or self.deviation.values.ndim != 1:
@@ -93,6 +103,18 @@ class TrueRobot:
         object.__setattr__(self, "compliances_rad_per_Nm",
                            check_compliances(self.compliances_rad_per_Nm, space.n_joints))
         object.__setattr__(self, "gravity", bool(self.gravity))
+        if isinstance(self.mass_scale, bool) or not (np.isfinite(self.mass_scale)
+                                                     and self.mass_scale > 0):
+            raise ParameterError(f"a true robot's mass_scale is a factor > 0 on its masses, got "
+                                 f"{self.mass_scale!r}")
+        if self.mass_scale != 1.0 and not self.gravity:
+            raise ParameterError(f"a true robot without gravity weighs nothing: its mass_scale "
+                                 f"{self.mass_scale!r} needs gravity = true")
+        object.__setattr__(self, "mass_scale", float(self.mass_scale))
+        error = self.transmission_error
+        if error is not None and error.n_joints != space.n_joints:
+            raise ParameterError(f"a true robot's transmission error covers {error.n_joints} "
+                                 f"joints; the robot has {space.n_joints}")
 
     @classmethod
     def nominal(cls, robot: RobotModel, compliances_rad_per_Nm=None,
@@ -117,8 +139,8 @@ class TrueRobot:
                 misplaces it.
 
         The deviating parameters are drawn first, then the SMR's error, then the tracker's
-        placement, each only when asked for, so the deviations a seed draws do not depend on
-        whether the SMR's error and the tracker's placement are drawn too.
+        placement, then the gears' transmission errors, each only when asked for, so the
+        deviations a seed draws do not depend on whether the later ones are drawn too.
         The spec checked itself when it was built (:class:`~testbed.scenario.TruthSpec`).
         """
         drawn: dict[str, float] = {}
@@ -143,12 +165,17 @@ class TrueRobot:
                 raise InputError("the truth misplaces the tracker: give the scenario's tracker "
                                  "(its nominal placement) to TrueRobot.draw")
             placement = TrackerPlacement.draw(rng, tracker, truth_spec)
+        transmission = None
+        if truth_spec.transmission_error_arcsec > 0:
+            transmission = TransmissionError.draw(
+                rng, robot.n_joints, truth_spec.transmission_error_arcsec * ARCSEC_RAD)
         params = _truth_parameters(robot.parameters, list(drawn))
         compliances = truth_spec.compliances_rad_per_Nm
         if compliances is None:
             compliances = robot.compliance_rad_per_Nm
         return cls(Deviation(params, params.values(drawn)), np.asarray(compliances, dtype=float),
-                   truth_spec.gravity, tracker=placement)
+                   truth_spec.gravity, tracker=placement, mass_scale=truth_spec.mass_scale,
+                   transmission_error=transmission)
 
     def to_dict(self) -> dict:
         deviation = {_file_key(spec): float(value)
@@ -162,7 +189,10 @@ class TrueRobot:
             "compliances_rad_per_Nm": compliances,
             "gravity": self.gravity,
             "metadata": dict(self.metadata),
-        } | ({} if self.tracker is None else {"tracker": self.tracker.to_dict()})
+        } | ({} if self.tracker is None else {"tracker": self.tracker.to_dict()}) | (
+            {} if self.mass_scale == 1.0 else {"mass_scale": self.mass_scale}) | (
+            {} if self.transmission_error is None
+            else {"transmission_error": self.transmission_error.to_dict()})
 
     @classmethod
     def from_dict(cls, data: dict, robot: RobotModel, source: str = "truth"):
@@ -200,10 +230,17 @@ class TrueRobot:
         tracker = None
         if "tracker" in data:
             tracker = TrackerPlacement.from_dict(data["tracker"], source)
+        mass_scale = data.get("mass_scale", 1.0)
+        if isinstance(mass_scale, bool) or not isinstance(mass_scale, int | float):
+            raise InputError(f"{source}: 'mass_scale' must be a number > 0, got {mass_scale!r}")
+        transmission = None
+        if "transmission_error" in data:
+            transmission = TransmissionError.from_dict(data["transmission_error"],
+                                                       space.n_joints, source)
         try:
             return cls(Deviation.from_dict(deviation, space),
                        np.array([compliances[s.name] for s in _compliance_specs(space)]),
-                       gravity, metadata, tracker)
+                       gravity, metadata, tracker, float(mass_scale), transmission)
         except (ParameterError, InputError) as exc:
             raise InputError(f"{source}: {exc}") from None
 
