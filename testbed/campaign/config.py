@@ -218,6 +218,7 @@ def merge(config: CampaignConfig, data: dict, source: str = "configuration",
         if robot.model and not Path(robot.model).is_absolute():
             robot = RobotSection(str(((folder or Path.cwd()) / robot.model).resolve()))
     scenario = config.scenario
+    tables = {}
     for name in _SCENARIO_TABLES:
         if name in data:
             over = getattr(scenario, name)  # a scenario without a cell gets an empty one
@@ -226,7 +227,9 @@ def merge(config: CampaignConfig, data: dict, source: str = "configuration",
             if name == "cell" and table.mjcf and not Path(table.mjcf).is_absolute():
                 table = dataclasses.replace(table, mjcf=str(((folder or Path.cwd()) / table.mjcf)
                                                             .resolve()))
-            scenario = dataclasses.replace(scenario, **{name: table})
+            tables[name] = table
+    if tables:  # all at once: a [truth] that misplaces the tracker needs [tracker] frame with it
+        scenario = dataclasses.replace(scenario, **tables)
     if "scenario" in data:
         scenario = read_table(scenario, data["scenario"], source, "scenario", skip=_SCENARIO_TABLES)
     sections = {name: read_table(getattr(config, name), data[name], source, name)
