@@ -70,7 +70,8 @@ def merge_relations(model: EstimatorModel, values: np.ndarray, dropped: tuple[st
     x = np.zeros(len(extended))
     for name, value in zip(kept.names, values, strict=True):
         x[full.parameters.index(name)] = value
-    _, jac = full.predict_with_jacobian(x, experiments.q_rad, experiments.wrench)
+    _, jac = full.predict_with_jacobian(x, experiments.q_rad, experiments.wrench,
+                                        experiments.target)  # each row at its own target
     columns = jac.reshape(-1, len(extended))
     order = [full.parameters.index(name) for name in kept.names]
     b = columns[:, order]
