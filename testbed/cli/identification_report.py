@@ -187,6 +187,15 @@ def cross_validation_lines(checked) -> list[str]:
               f"{most[0]:.5f}, |y| {most[1]:.5f}, |z| {most[2]:.5f} mm"]
     scales = [part.noise_scale for part in checked.fitted]
     lines += _prediction_lines(pooled, (min(scales), max(scales)))
+    inflated, factors = checked.inflated, checked.inflations
+    if inflated is not None:
+        low, high = inflated.interval
+        lines += [f"  with the estimate's error inflated for residuals that repeat across rows "
+                  f"(J Sigma J^T times lambda^2 from the other folds' held-out residuals, "
+                  f"{min(factors):.3g} to {max(factors):.3g}): predicted RMS "
+                  f"{inflated.predicted_rms_mm:.5f} mm, normalised RMS "
+                  f"{inflated.normalised_rms:.3f} ({_INTERVAL_PERCENT} % interval [{low:.3f}, "
+                  f"{high:.3f}])"]
     if checked.unfitted:
         lines.append(f"  not in these numbers: {', '.join(u.fold.label for u in checked.unfitted)}"
                      f" (not fitted, above): the model is not checked on those measurements")

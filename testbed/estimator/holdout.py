@@ -43,13 +43,33 @@ exactly so were the coordinates independent; they correlate a little, within a r
 J_i Σ_θ J_iᵀ and the beam, across folds through shared training rows), hence
 :meth:`HoldoutResiduals.interval`; residuals five times the stated σ give about 5.
 
+When the residuals are correlated (the errors a model lacks, such as a gear's, repeat along a
+sweep whose other joints stand still), σ̂ still measures the noise and the model's error at a
+pose, but Σ_θ = s² (Jᵀ W J)⁻¹ understates the estimate's error, which such errors move together:
+by the design effect of a clustered sample, λ² = 1 + (c − 1) ρ for clusters of c rows correlated
+by ρ. The folds measure it: for fold f, λ²_f ≥ 1 is the factor on J_i Σ_θ J_iᵀ that makes the
+normalised RMS of the *other* fitted folds 1 (held at 1 where they need none), and fold f's
+errors are normalised by
+
+    C_i' = s² Σ_i + λ²_f J_i Σ_θ J_iᵀ,
+
+a prediction made without fold f's own residuals (:attr:`CrossValidation.inflated`; scaled
+covariances and three or more fitted folds only: with the stated σ the noise itself is what is
+missing, and a single other fold is one sample of λ). On k-fold checks, whose fits see every
+sweep, λ² stays about 1; leaving out whole sweeps it is the error model's correction for poses
+the fit did not see.
+
 A fold whose other rows cannot identify the parameter set (a sweep that alone sees some
 combination, or too few rows left) is not fitted but reported by name with the combinations the
 others do not see (:class:`UnfittedFold`); the pooled numbers say which folds they cover.
+
+Long because the three ways of holding out share one fitter, one residual type and the pooling
+and inflation of their folds, which a reader follows best in one place.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
@@ -57,6 +77,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq
 from scipy.stats import chi2
 
 from testbed.errors import (
@@ -266,6 +287,11 @@ class HoldoutResiduals:
             show the tracker's noise, not the model's error at a new pose.
         label: The fold they are (``rows`` for one set kept back).
         noise_scale: s of C_i (the module), 1 for the stated σ.
+        estimate_covariance_mm2: The estimate's part of C_i, J_i Σ_θ J_iᵀ, shape (n, 3, 3),
+            [mm²] (None: not kept apart).
+        basis: The fit's covariance, ``stated`` or ``scaled``.
+        inflation: λ² of the module, the factor on the estimate's part already in
+            ``predicted_covariance_mm2`` (1: the fit's own covariance).
     """
 
     rows: np.ndarray
@@ -275,6 +301,9 @@ class HoldoutResiduals:
     repeated: int = 0
     label: str = "rows"
     noise_scale: float = 1.0
+    estimate_covariance_mm2: np.ndarray | None = None
+    basis: str = "stated"
+    inflation: float = 1.0
 
     @classmethod
     def joined(cls, parts: tuple[HoldoutResiduals, ...], label: str) -> HoldoutResiduals:
@@ -286,11 +315,25 @@ class HoldoutResiduals:
                                                      for part in parts])),
                         None if all(t is None for t in targets) else np.concatenate(
                             [part.experiments.targets_measured for part in parts]))
+        estimate = [part.estimate_covariance_mm2 for part in parts]
+        bases = {part.basis for part in parts}
         return cls(np.concatenate([part.rows for part in parts]), poses,
                    np.vstack([part.residuals_mm for part in parts]),
                    np.vstack([part.predicted_covariance_mm2 for part in parts]),
                    sum(part.repeated for part in parts), label,
-                   max(part.noise_scale for part in parts))
+                   max(part.noise_scale for part in parts),
+                   None if any(e is None for e in estimate) else np.vstack(estimate),
+                   bases.pop() if len(bases) == 1 else "mixed",
+                   max(part.inflation for part in parts))
+
+    def inflated_by(self, inflation: float) -> HoldoutResiduals:
+        """These residuals with the estimate's part of C_i multiplied by ``inflation`` (λ²)."""
+        if self.estimate_covariance_mm2 is None:
+            raise ValueError("these held-out residuals do not keep the estimate's covariance apart")
+        covariance = self.predicted_covariance_mm2 + (inflation - self.inflation) \
+            * self.estimate_covariance_mm2
+        return dataclasses.replace(self, predicted_covariance_mm2=covariance,
+                                   inflation=float(inflation))
 
     @property
     def distances_mm(self) -> np.ndarray:
@@ -399,12 +442,69 @@ class CrossValidation:
         """The held-out residuals of every fitted fold as one set; None if no fold was fitted."""
         return HoldoutResiduals.joined(self.fitted, "pooled") if self.fitted else None
 
+    @property
+    def inflations(self) -> tuple[float, ...] | None:
+        """λ²_f of each fitted fold, from the other fitted folds' residuals (the module); None
+        unless the fits' covariances are scaled and three or more folds were fitted."""
+        if len(self.fitted) < _MIN_FOLDS_FOR_INFLATION or any(
+                part.basis != "scaled" or part.estimate_covariance_mm2 is None
+                for part in self.fitted):
+            return None
+        return tuple(_inflation(self.fitted[:i] + self.fitted[i + 1:])
+                     for i in range(len(self.fitted)))
+
+    @property
+    def inflated(self) -> HoldoutResiduals | None:
+        """The pooled residuals, each fold's C_i with its estimate's part times λ²_f (the
+        module); None where :attr:`inflations` is."""
+        factors = self.inflations
+        if factors is None:
+            return None
+        return HoldoutResiduals.joined(tuple(part.inflated_by(factor) for part, factor
+                                             in zip(self.fitted, factors, strict=True)),
+                                       "pooled, inflated")
+
     def to_frame(self, robot: RobotModel) -> pd.DataFrame:
-        """The fitted folds' :meth:`HoldoutResiduals.to_frame`, with a ``fold`` column."""
-        parts = [part.to_frame(robot) for part in self.fitted]
-        for part, fold in zip(parts, self.fitted, strict=True):
+        """The fitted folds' :meth:`HoldoutResiduals.to_frame`, with a ``fold`` column, the
+        fold's ``noise_scale`` (s) and, where :attr:`inflations` exist, its ``inflation`` (λ²_f)
+        and the errors normalised by C_i' (``normalised_inflated_x`` …)."""
+        factors = self.inflations
+        parts = []
+        for i, fold in enumerate(self.fitted):
+            part = fold.to_frame(robot)
             part.insert(1, "fold", fold.label)
+            part["noise_scale"] = fold.noise_scale
+            if factors is not None:
+                part["inflation"] = factors[i]
+                for axis, values in zip(AXES, fold.inflated_by(factors[i]).normalised.T,
+                                        strict=True):
+                    part[f"normalised_inflated_{axis}"] = values
+            parts.append(part)
         return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["row"])
+
+
+_MIN_FOLDS_FOR_INFLATION = 3  # a fold's λ² from at least two others
+
+
+def _inflation(parts: tuple[HoldoutResiduals, ...]) -> float:
+    """λ² ≥ 1 on the estimate's part of C_i that makes these residuals' normalised RMS 1 (1
+    where it already is at most 1): mean r²/(n + λ² e) falls as λ² grows, so the root is one."""
+    r2 = np.concatenate([part.residuals_mm.ravel()**2 for part in parts])
+    diagonal = [(np.diagonal(part.predicted_covariance_mm2, axis1=1, axis2=2),
+                 np.diagonal(part.estimate_covariance_mm2, axis1=1, axis2=2)) for part in parts]
+    estimate = np.concatenate([e.ravel() / part.inflation
+                               for (_, e), part in zip(diagonal, parts, strict=True)])
+    noise = np.concatenate([(c - e).ravel() for c, e in diagonal])
+
+    def excess(factor: float) -> float:
+        return float(np.mean(r2 / (noise + factor * estimate))) - 1.0
+
+    if excess(1.0) <= 0 or not np.any(estimate > 0):
+        return 1.0
+    high = 2.0
+    while excess(high) > 0 and high < 1e12:
+        high *= 4.0
+    return float(brentq(excess, 1.0, high, xtol=1e-10, rtol=1e-10))
 
 
 class _FoldFitter:
@@ -455,14 +555,15 @@ class _FoldFitter:
         predicted, jac = self.model.predict_with_jacobian(result.estimate, part.q_rad,
                                                           part.wrench, part.target)
         scale = result.covariance_scale
+        estimate = jac @ result.covariance @ np.swapaxes(jac, -1, -2)
         covariance = (scale**2 * self.noise.covariance_mm2(self.frame.beam_mm(self.measured[rows]))
-                      + jac @ result.covariance @ np.swapaxes(jac, -1, -2))
+                      + estimate)
         poses = np.hstack([self.experiments.q_rad, self.experiments.wrench.as_array])
         fitted = poses[self.others(fold)]
         repeated = sum(bool(np.any(np.all(fitted == poses[row], axis=1))) for row in rows)
         return HoldoutResiduals(rows, part,
                                 self.measured[rows] - predicted, covariance, repeated, fold.label,
-                                scale)
+                                scale, estimate, result.covariance_basis)
 
 
 def identify_with_holdout(measurements: pd.DataFrame | str | Path, scenario: ScenarioOnRobot,
