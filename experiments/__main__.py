@@ -23,7 +23,8 @@ from testbed.cli.common import reports_errors
 
 # Cheap ones first, so that a failure surfaces early; Table 1-3 (the longest) last.
 EXPERIMENTS = ("table4_repetition", "figure1_ga", "figure2_hybrid", "unmodelled_errors",
-               "frames_and_tracker", "cell_constraints", "criteria_comparison", "table1_efficiency")
+               "frames_and_tracker", "real_style", "cell_constraints", "criteria_comparison",
+               "table1_efficiency")
 
 
 @reports_errors
