@@ -333,7 +333,10 @@ def fit_summary(out: Path, robot) -> dict:
 
 
 def report(out: Path, robot, summary: pd.DataFrame, size: Size) -> str:
-    """``REPORT.md``: what the dataset is, and what the commands made of it."""
+    """``REPORT.md``: what the dataset is, and what the commands made of it.
+
+    Long because its body is the report's text, one template that reads as the report does.
+    """
     from testbed.markdown_table import markdown_table
 
     fit = fit_summary(out, robot)
