@@ -47,7 +47,10 @@ folds check it. Each check prints, beside the held-out RMS, the RMS the fit pred
 rows (the tracker's noise plus the estimate's error at their poses, J Σ Jᵀ from the fit's
 covariance; both scaled by σ̂/σ when the covariance is) and the RMS of the normalised errors
 (error / predicted std per coordinate; about 1 when the error model holds, with its 95 % χ²
-interval); a fold whose other rows cannot identify
+interval); with the covariance scaled and three or more folds fitted, also the same with the
+estimate's error inflated by the design effect the other folds' held-out residuals show
+(:mod:`testbed.estimator.holdout`: errors the model lacks repeat along a sweep, and a fit that
+never saw it errs by more than its covariance says); a fold whose other rows cannot identify
 the parameters is named with what they do not see, and left out of the pooled numbers, which say
 so. ``--holdout-out`` writes every held-out measurement's residual, predicted std and normalised
 error (with its fold).
