@@ -11,6 +11,7 @@ sum of the experiments' times.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import json
 import os
@@ -56,8 +57,9 @@ def _run(options, only: list[str]) -> int:
         print(f"{name}: {'quick' if options.quick else 'full'} budgets -> {options.out}", flush=True)
         load[name] = round(os.getloadavg()[0], 2)
         begin = time.perf_counter()
+        module = importlib.import_module(f"experiments.{name}")
         with IntervalProgress(name):
-            importlib.import_module(f"experiments.{name}").run(options)
+            module.run(_options_of(module, options))
         times[name] = round(time.perf_counter() - begin, 1)
         record_results(options.out)  # a run killed later still knows these files as its own
         print(f"{name}: {times[name]:.1f} s", flush=True)
@@ -79,6 +81,13 @@ def _run(options, only: list[str]) -> int:
     report.write_paper_report(options.out)
     print(f"all experiments: {total:.1f} s; report {options.out / 'REPORT.md'}")
     return 0
+
+
+def _options_of(module, options):
+    """The options an experiment runs with: an experiment that writes a whole dataset and report
+    of its own (``FOLDER``) writes them into that subfolder, beside the paper's tables."""
+    folder = getattr(module, "FOLDER", None)
+    return options if folder is None else dataclasses.replace(options, out=options.out / folder)
 
 
 def _commit() -> str | None:

@@ -31,10 +31,10 @@ Writes into the results folder (``results/real-style`` by default): the model fi
 ``holdout_<kfold|sweep>_<scaled|stated>.csv``, ``predictions.csv`` (and
 ``fitted_predictions.csv``, the fitted poses, for the fit's residuals), the summary table
 ``real_style`` (CSV + Markdown) and ``REPORT.md``. Run with the others by ``python -m
-experiments``, into their folder, its ``REPORT.md`` gives way to the paper's report, which the
-runner writes last; run alone for it. ``--quick`` (seconds, for the tests): sweeps of the first
-three axes only, a smaller dataset, 4 folds, and the stated covariance's errors read from the
-scaled tables (:func:`summarise`) instead of run again.
+experiments``, they go into the subfolder ``real-style/`` of the study's folder (``FOLDER``).
+``--quick`` (seconds, for the tests): sweeps of the first three axes only, a smaller dataset, 4
+folds, and the stated covariance's errors read from the scaled tables (:func:`summarise`)
+instead of run again.
 """
 
 from __future__ import annotations
@@ -53,6 +53,7 @@ from testbed.atomic import write_csv, write_text
 from testbed.errors import InputError
 
 RESULTS = Path(__file__).resolve().parent.parent / "results" / "real-style"
+FOLDER = "real-style"  # its subfolder when python -m experiments runs it with the others
 MODEL_COPY = "r2000ic_165f_three_smr.xml"
 CONFIG = "real_style.toml"
 _SMR = '<site name="smr" pos="0.1 0 0.25" size="0.0191" material="smr" group="2"/>'

@@ -23,7 +23,7 @@ TABLES = {
     "criteria_comparison": ("criteria_comparison",),
     "unmodelled_errors": ("unmodelled_errors",),
     "frames_and_tracker": ("frames_and_tracker",),
-    "real_style": ("real_style",),
+    "real_style": ("real-style/real_style",),  # in its own subfolder (FOLDER)
     "cell_constraints": ("cell_constraints", "cell_constraints_poses", "cell_criteria"),
 }
 

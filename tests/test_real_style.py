@@ -142,10 +142,10 @@ QUICK_RANGE = (1 - 4 / math.sqrt(2 * QUICK_POSES), 1 + 4 / math.sqrt(2 * QUICK_P
 
 
 @pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    out = tmp_path_factory.mktemp("real-style")
-    assert real_style.main(["--quick", "--out", str(out)]) == 0
-    return out
+def quick(quick_experiments):
+    """The quick run of ``python -m experiments`` (started beside the suite: tests/conftest.py)
+    writes the real-style dataset into its subfolder."""
+    return quick_experiments / real_style.FOLDER
 
 
 def test_quick_run_writes_a_session_in_controller_angles_with_three_smrs(quick):
