@@ -2,6 +2,11 @@
 seed's Tables 1-3 (Matlab, hours to days) — ρ0 min/mean/max over starts/runs/plans, wall time
 and evaluations, on 2 worker processes by default.
 
+First, beside its baseline measured in the same run: the batched descent with the analytic
+gradient (the ``gradient`` planner's) against the naive alternative, SciPy's L-BFGS-B with
+finite-difference gradients, on the same search function (log ρ0² + penalty), from the same
+feasible starts, each with a small budget (``--baseline-starts``, ``--baseline-evaluations``).
+
 Options: ``--quick`` (reduced budgets, about a minute), ``--m 3 4 6 12``, ``--workers W``,
 ``--planners random gradient ...``, ``--seed S``.
 """
@@ -34,6 +39,10 @@ def _parser():
     parser.add_argument("--workers", type=non_negative_int, default=2)
     parser.add_argument("--planners", nargs="+", default=list(_ORDER), choices=_ORDER)
     parser.add_argument("--seed", type=non_negative_int, default=1)
+    parser.add_argument("--baseline-starts", type=non_negative_int, default=2,
+                        help="starts of the L-BFGS-B comparison (0: skip it)")
+    parser.add_argument("--baseline-evaluations", type=positive_int, default=1500,
+                        help="search-function evaluations L-BFGS-B may spend per start")
     return parser
 
 
@@ -49,6 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     geometric = resolve("geometric", load_robot(KR270_MJCF))  # Wu et al.'s robot and scenario
     print(f"criterion + gradient throughput (one core): {_gradient_rate(geometric):,.0f} "
           f"plan evaluations/s for m = 12")
+    if args.baseline_starts:
+        _against_lbfgsb(geometric, args.baseline_starts, args.baseline_evaluations, args.seed)
     print(f"\ngeometric scenario, {args.workers} worker processes, seed {args.seed}"
           f"{', QUICK budgets' if args.quick else ', the budgets of Wu et al. (2013)'}\n")
     header = (f"{'m':>3} {'planner':<9} {'rho0 min':>9} {'mean':>8} {'max':>8} {'evals':>10} "
@@ -115,3 +126,52 @@ def _gradient_rate(scenario, m: int = 12, plans: int = 2000) -> float:
     start = time.perf_counter()
     objective.search_terms(q, force, 1.0)
     return plans / (time.perf_counter() - start)
+
+
+def _against_lbfgsb(scenario, starts: int, evaluations: int, seed: int, m: int = 12) -> None:
+    """Print the descent beside SciPy's L-BFGS-B with finite differences (module docstring)."""
+    from scipy.optimize import minimize
+
+    from testbed.bench.side_by_side import Table, load_average
+    from testbed.planning.objective import Objective
+    from testbed.planning.planners.multistart_gradient import Descent, descend
+    from testbed.planning.problem import PlanningProblem
+
+    problem = PlanningProblem(scenario, m)
+    objective = Objective(problem)
+    q0, force0 = problem.sample_experiments(np.random.default_rng(seed), starts * m)
+    q0, force0 = q0.reshape(starts, m, -1), force0.reshape(starts, m)
+    descent = Descent()
+    start = time.process_time()
+    _, _, ours, _ = descend(problem, q0, force0, descent)
+    ours_s = time.process_time() - start
+    lower, upper = problem.joint_bounds_rad
+    bounds = list(zip(np.tile(lower, m), np.tile(upper, m), strict=True))
+    weight = descent.penalty_end  # a fixed penalty: the naive use of a library minimiser
+    theirs, spent = [], 0
+    start = time.process_time()
+    for q, force in zip(q0, force0, strict=True):
+        def search(x, force=force):
+            return float(objective.search_terms(x.reshape(1, m, -1), force[None], weight)[0][0])
+
+        found = minimize(search, q.ravel(), method="L-BFGS-B", bounds=bounds,
+                         options={"maxfun": evaluations})
+        spent += found.nfev
+        plan = np.clip(found.x.reshape(1, m, -1), lower, upper)
+        *_, rho2, feasible = objective.search_terms(plan, force[None], weight)
+        theirs.append(np.sqrt(rho2[0]) if feasible[0] else np.inf)
+    theirs_s = time.process_time() - start
+    theirs = np.asarray(theirs)
+    print(f"\nthe analytic batched descent ({descent.iterations} steps) against SciPy L-BFGS-B with "
+          f"finite differences (at most {evaluations:,} evaluations), geometric, m = {m}, the same "
+          f"{starts} feasible starts, one core, CPU time; {load_average()}")
+    table = Table("L-BFGS-B")
+    table.row("time per start", "s", ours_s / starts, theirs_s / starts, higher_is_better=False)
+    table.row("evaluations per start (ours each with its analytic gradient)", "",
+              descent.iterations + 1, spent / starts, higher_is_better=False)
+    table.row("best rho0 over the starts (feasible plans only)", "mm", float(ours.min()),
+              float(theirs.min()), higher_is_better=False, digits="{:.5f}")
+    table.row("mean rho0 over the starts", "mm", float(ours.mean()), float(theirs.mean()),
+              higher_is_better=False, digits="{:.5f}")
+    table.note(f"L-BFGS-B ended infeasible (outside C3/C4) in {int(np.isinf(theirs).sum())} of "
+               f"{starts} starts")
