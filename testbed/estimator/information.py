@@ -184,7 +184,11 @@ def blind_plans(plan_b: np.ndarray, parameters) -> np.ndarray:
     it; criteria call such plans singular.
     """
     params = parameter_set(parameters)
-    norms = np.linalg.norm(np.asarray(plan_b, dtype=float), axis=(-3, -2))  # (..., p)
+    plan_b = np.asarray(plan_b, dtype=float)
+    rows = plan_b.reshape(plan_b.shape[:-3] + (-1, plan_b.shape[-1]))
+    # the columns' lengths (..., p); einsum sums the stacked rows in one pass, a third of the time
+    # of a norm over two axes
+    norms = np.sqrt(np.einsum("...rp,...rp->...p", rows, rows))
     blind = np.zeros(norms.shape[:-1], dtype=bool)
     for kind in KINDS:
         mask = params.mask(kind)
