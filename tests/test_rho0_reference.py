@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from kr270 import on_kr270
 
-from testbed.criteria.rho0 import rho0_mm, rho0_squared_gradient
+from testbed.criteria.rho0 import rho0_mm, rho0_mm_one_replaced, rho0_squared_gradient
 from testbed.criteria.rho0_reference import rho0_mm_reference, rho0_squared_gradient_reference
 from testbed.estimator.information import information_matrix, jacobi_scaled
 from testbed.planning.objective import Objective
@@ -81,3 +81,43 @@ def test_one_plan_without_a_batch_axis_equals_its_batched_value(rng):
     batched = rho0_mm(plan_b, test_b, SIGMA)
     assert [float(rho0_mm(plan_b[i], test_b, SIGMA)) for i in range(5)] == pytest.approx(
         batched.tolist(), rel=1e-14)
+
+
+def _replaced(plan_b, position, candidates_b):
+    plans = np.broadcast_to(plan_b, (len(candidates_b),) + plan_b.shape).copy()
+    plans[:, position] = candidates_b
+    return plans
+
+
+@pytest.mark.parametrize("scenario", ["geometric", "cell"])
+def test_rho0_with_one_experiment_replaced_equals_rho0_of_the_new_plans(scenario):
+    problem = PlanningProblem(on_kr270(scenario), 12)
+    objective = Objective(problem)
+    q, force = problem.sample_experiments(np.random.default_rng(3), 600)
+    pool_b = objective.observation(q, force)
+    for position in (0, 7):
+        updated = rho0_mm_one_replaced(pool_b[:12], position, pool_b, objective.test_b,
+                                       objective.sigma_mm)
+        full = rho0_mm(_replaced(pool_b[:12], position, pool_b), objective.test_b,
+                       objective.sigma_mm)
+        np.testing.assert_allclose(updated, full, rtol=1e-12)
+
+
+def test_rho0_with_one_replaced_recomputes_what_the_update_would_cancel(rng):
+    plan_b = rng.normal(size=(12, 3, len(UNITS))) * UNITS
+    plan_b[3, :, 1] *= 1e4  # the plan sees parameter 1 through experiment 3 mostly
+    test_b = rng.normal(size=(1, 3, len(UNITS))) * UNITS
+    candidates = rng.normal(size=(50, 3, len(UNITS))) * UNITS
+    candidates[::2, :, 1] *= 1e4  # half of them take over: rho0² drops far below the rest's
+    updated = rho0_mm_one_replaced(plan_b, 3, candidates, test_b, SIGMA)
+    full = rho0_mm_reference(_replaced(plan_b, 3, candidates), test_b, SIGMA)
+    np.testing.assert_allclose(updated, full, rtol=1e-12)
+
+
+def test_rho0_with_one_replaced_declines_when_the_rest_of_the_plan_is_singular(rng):
+    plan_b = rng.normal(size=(6, 3, len(UNITS))) * UNITS
+    plan_b[1:, :, 2] = 0.0  # only experiment 0 sees parameter 2
+    candidates = rng.normal(size=(4, 3, len(UNITS))) * UNITS
+    test_b = rng.normal(size=(1, 3, len(UNITS))) * UNITS
+    assert rho0_mm_one_replaced(plan_b, 0, candidates, test_b, SIGMA) is None
+    assert rho0_mm_one_replaced(plan_b, 1, candidates, test_b, SIGMA) is not None

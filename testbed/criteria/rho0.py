@@ -17,9 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from testbed.estimator.information import SINGULAR_EIGENVALUE
+from testbed.estimator.information import SINGULAR_EIGENVALUE, scaled_cholesky
 
 _BORDER = 1e150  # K of the bordered factorisation: far above any ‖X‖², far from overflow
+# An updated ρ0² below this fraction of the rest of the plan's is recomputed in full: the update
+# subtracts, and loses up to the ratio of the two in relative precision
+_CANCELLATION = 0.1
+_DOMINANT = 100.0  # ... and so is ρ0² of a candidate with ‖Z‖_F² above this (cond(S) ≤ 1 + ‖Z‖²)
 
 
 def rho0_mm(plan_b: np.ndarray, test_b: np.ndarray, sigma_mm: float) -> np.ndarray:
@@ -47,6 +51,56 @@ def rho0_squared_gradient(plan_b: np.ndarray, test_b: np.ndarray, sigma_mm: floa
         Singular plans have value ``inf`` and zero gradients.
     """
     return _rho0_parts(plan_b, test_b, sigma_mm, gradient=True)
+
+
+def rho0_mm_one_replaced(plan_b, position: int, candidates_b, test_b, sigma_mm: float):
+    """ρ0 [mm] of one plan with its experiment ``position`` replaced by each of many candidates,
+    by a rank-r update of the rest of the plan (an exchange algorithm's sweep).
+
+    With M_r = Σ_{i≠position} BᵢᵀBᵢ = D⁻¹ L Lᵀ D⁻¹ (Jacobi-scaled Cholesky) and, for a candidate
+    B_c, Z = L⁻¹ D B_cᵀ, X = L⁻¹ D B0ᵀ, S = I + ZᵀZ and U = ZᵀX, the Woodbury identity gives
+    ρ0² = σ²/t (‖X‖_F² − tr(Uᵀ S⁻¹ U)): one factorisation per position, then per candidate
+    products of r rows instead of a new information matrix and its factorisation. Candidates
+    the update cannot give to round-off, whose ρ0² falls below ``_CANCELLATION`` of the rest's
+    or whose ‖Z‖_F² (the information they add, relative to the rest's) exceeds ``_DOMINANT``,
+    are evaluated in full.
+
+    Args:
+        plan_b: The plan's observation matrices, shape (m, r, p).
+        position: The experiment replaced, 0 … m-1.
+        candidates_b: The candidates' observation matrices, shape (C, r, p).
+        test_b: The test poses' matrices, shape (t, 3, p).
+        sigma_mm: σ [mm] (1 for whitened matrices).
+
+    Returns:
+        ρ0 of the C plans, shape (C,), or None when the rest of the plan is singular (the
+        update does not apply; evaluate the plans in full).
+    """
+    from scipy.linalg import solve_triangular
+
+    plan_b = np.asarray(plan_b, dtype=float)
+    candidates_b = np.asarray(candidates_b, dtype=float)
+    m, r, p = plan_b.shape
+    t = test_b.shape[-3]
+    rest = np.delete(plan_b, position, axis=0).reshape(-1, p)
+    scale, chol, ok = scaled_cholesky(rest.T @ rest)
+    if not ok:
+        return None
+    x = solve_triangular(chol, (np.reshape(test_b, (3 * t, p)) * scale).T, lower=True)
+    z = solve_triangular(chol, (candidates_b.reshape(-1, p) * scale).T, lower=True).T
+    u = (z @ x).reshape(-1, r, 3 * t)  # one product for every candidate's U
+    z = z.reshape(-1, r, p)  # Zᵀ of each candidate
+    s = np.eye(r) + z @ np.swapaxes(z, -1, -2)  # (C, r, r), ≥ I
+    rest_value = np.sum(x * x)
+    value = rest_value - np.einsum("cij,cij->c", u, np.linalg.solve(s, u))
+    # S is as ill-conditioned as 1 + ‖Z‖², for a candidate that sees a direction the rest hardly does
+    unsure = np.flatnonzero((value < _CANCELLATION * rest_value)
+                            | (np.einsum("cij,cij->c", z, z) > _DOMINANT))
+    if unsure.size:
+        plans = np.broadcast_to(plan_b, (unsure.size, m, r, p)).copy()
+        plans[:, position] = candidates_b[unsure]
+        value[unsure] = rho0_squared(plans, test_b, 1.0) * t
+    return np.sqrt(sigma_mm**2 / t * value)
 
 
 def _rho0_parts(plan_b, test_b, sigma_mm, gradient):

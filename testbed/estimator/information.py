@@ -183,12 +183,17 @@ def blind_plans(plan_b: np.ndarray, parameters) -> np.ndarray:
     parameter 1e-13 as strongly as its kin scores like any other, and identification then refuses
     it; criteria call such plans singular.
     """
-    params = parameter_set(parameters)
     plan_b = np.asarray(plan_b, dtype=float)
     rows = plan_b.reshape(plan_b.shape[:-3] + (-1, plan_b.shape[-1]))
     # the columns' lengths (..., p); einsum sums the stacked rows in one pass, a third of the time
     # of a norm over two axes
-    norms = np.sqrt(np.einsum("...rp,...rp->...p", rows, rows))
+    return blind_columns(np.sqrt(np.einsum("...rp,...rp->...p", rows, rows)), parameters)
+
+
+def blind_columns(norms: np.ndarray, parameters) -> np.ndarray:
+    """Which plans have a dead column (:func:`blind_plans`), given the lengths of their stacked
+    B's columns ``norms`` (..., p); shape (...)."""
+    params = parameter_set(parameters)
     blind = np.zeros(norms.shape[:-1], dtype=bool)
     for kind in KINDS:
         mask = params.mask(kind)

@@ -5,7 +5,9 @@ A large pool of feasible experiments is drawn once per plan (from the first stre
 and their observation matrices B are computed once. A start is m random pool members; the
 algorithm then sweeps the plan's positions, replacing each experiment by the pool member that
 lowers the criterion most (every candidate evaluated in one batch, from the precomputed B only,
-without kinematics), until a full sweep improves nothing. Repeated experiments are allowed, as in
+without kinematics; for ρ0 by a rank-r update of the rest of the plan,
+:func:`~testbed.criteria.rho0.rho0_mm_one_replaced`, and the best candidate's value then
+recomputed in full), until a full sweep improves nothing. Repeated experiments are allowed, as in
 Wu et al.'s Section 3.4. Loaded experiments in the pool carry the full rated load, the most
 informative one. Works with every criterion of the registry.
 """
@@ -16,8 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from testbed.criteria.registry import criterion_values
-from testbed.estimator.information import blind_plans
+from testbed.criteria.registry import RHO0, criterion_values
+from testbed.criteria.rho0 import rho0_mm_one_replaced
+from testbed.estimator.information import blind_columns, blind_plans
 from testbed.executors import spawn_streams
 from testbed.planning.objective import Objective
 from testbed.planning.planners.planner import (
@@ -74,6 +77,25 @@ def _exchange_task(task) -> Candidate:
         values = criterion_values(problem.criterion, b, objective.test_b, objective.sigma_mm)
         return np.where(blind_plans(b, objective.parameters), np.inf, values)
 
+    column_squares = np.einsum("crp,crp->cp", pool_b, pool_b)  # of each pool member's B
+
+    def scores(chosen, position):
+        """The criterion of the plan with ``position`` replaced by each pool member, (size,)."""
+        if problem.criterion == RHO0:
+            updated = rho0_mm_one_replaced(pool_b[chosen], position, pool_b, objective.test_b,
+                                           objective.sigma_mm)
+            if updated is not None:
+                rest = column_squares[np.delete(chosen, position)].sum(axis=0)
+                blind = blind_columns(np.sqrt(rest + column_squares), objective.parameters)
+                return np.where(blind, np.inf, updated)
+        out = np.empty(size)
+        for start in range(0, size, _CANDIDATE_CHUNK):
+            candidates = np.arange(start, min(start + _CANDIDATE_CHUNK, size))
+            trial = np.broadcast_to(chosen, (len(candidates), m)).copy()
+            trial[:, position] = candidates
+            out[candidates] = values(pool_b[trial])
+        return out
+
     finals, plans, evaluations = [], [], 0
     for _ in range(n):
         chosen = rng.integers(0, size, size=m)
@@ -82,16 +104,13 @@ def _exchange_task(task) -> Candidate:
         for _ in range(sweeps):
             improved = False
             for position in range(m):
-                scores = np.empty(size)
-                for start in range(0, size, _CANDIDATE_CHUNK):
-                    candidates = np.arange(start, min(start + _CANDIDATE_CHUNK, size))
-                    trial = np.broadcast_to(chosen, (len(candidates), m)).copy()
-                    trial[:, position] = candidates
-                    scores[candidates] = values(pool_b[trial])
+                best = int(np.argmin(scores(chosen, position)))
                 evaluations += size
-                best = int(np.argmin(scores))
-                if scores[best] < value * (1 - 1e-12):
-                    chosen[position], value, improved = best, float(scores[best]), True
+                trial = chosen.copy()
+                trial[position] = best
+                score = float(values(pool_b[trial][None])[0])  # in full, as the plan will be
+                if score < value * (1 - 1e-12):
+                    chosen, value, improved = trial, score, True
             if not improved:
                 break
         finals.append(value)
