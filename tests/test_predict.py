@@ -130,8 +130,10 @@ def test_the_commands_identify_and_predict_reproduce_the_truth(cell, robot, tmp_
         table = pd.read_csv(predicted)
         assert list(table.columns) == [*robot.joint_columns, "fx_N", "fy_N", "fz_N", "mx_Nm",
                                        "my_Nm", "mz_Nm", *POSITION_COLUMNS, "frame", "std_x_mm",
-                                       "std_y_mm", "std_z_mm", "radius_95_mm"]
+                                       "std_y_mm", "std_z_mm", "radius_95_mm", "covariance",
+                                       "model_error_mm"]
         assert set(table["frame"]) == {frame}
+        assert set(table["covariance"]) == {"stated"} and set(table["model_error_mm"]) == {0.0}
         assert np.max(np.abs(table[list(POSITION_COLUMNS)].to_numpy() - expected)) < TOLERANCE_MM
     default = tmp_path / "default.csv"
     assert predict_command.main(["--identified", str(out), "--poses", str(poses), "--out",

@@ -4,6 +4,7 @@
                                [--robot PATH] [--method iterated|linear] [--sigma-mm MM]
                                [--holdout N | --holdout-by COLUMN | --folds K [--holdout-by COLUMN]]
                                [--holdout-seed S] [--holdout-out residuals.csv]
+                               [--model-error-from BLOCK]
                                [--registration-out FILE]
                                [--allow-extra-columns] [--accept-residuals]
                                [--covariance stated|scaled]
@@ -54,6 +55,14 @@ never saw it errs by more than its covariance says); a fold whose other rows can
 the parameters is named with what they do not see, and left out of the pooled numbers, which say
 so. ``--holdout-out`` writes every held-out measurement's residual, predicted std and normalised
 error (with its fold).
+
+Each check also measures the model's error at a new pose, τ per coordinate beyond the tracker's
+noise and the estimate's error (:mod:`testbed.estimator.model_error`), from its held-out rows of
+poses the fit did not see (a k-fold check holds a pose's targets out together, so every row is
+one), and ``identified.csv`` records it with its source for ``predict``'s uncertainty.
+``--model-error-from BLOCK`` takes it from the held-out rows of that block of ``--holdout-by``
+alone: the rows like the poses to be predicted (random poses, where the sweeps, which hold five
+axes still, show less of a gear's error), where all rows would mix the kinds.
 
 The solver is Gauss–Newton damped by Levenberg–Marquardt (:mod:`testbed.estimator.gauss_newton`):
 the report gives its iterations, final damping, the reason it stopped and the final cost.
@@ -115,6 +124,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--holdout-out", type=Path, default=None, metavar="CSV",
                         help="write the held-out measurements' residuals, predicted std and "
                         "normalised errors to this CSV")
+    parser.add_argument("--model-error-from", default=None, metavar="BLOCK",
+                        help="measure the model error at a new pose, recorded for predict, on the "
+                        "held-out rows of this --holdout-by block (the rows like the poses to "
+                        "predict; default: every held-out row)")
     parser.add_argument("--registration-out", type=Path, default=None, metavar="FILE",
                         help="the registration found, as a transform file for [tracker] transform "
                         "(default: beside --out, <stem>-registration.txt; tracker frame only)")
@@ -161,11 +174,11 @@ def main(argv: list[str] | None = None) -> int:
                "covariance": args.covariance, "drop_outliers": args.drop_outliers}
     if args.outlier_threshold is not None:
         options["outlier_threshold"] = args.outlier_threshold
-    holdout = checked = None
+    holdout = checked = within = None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PlausibilityWarning)
         if args.holdout is None:
-            measurements, folds = _folds(args, robot)
+            measurements, folds, within = _folds(args, robot)
             result = identify(measurements, scenario, **options)
             model = IdentifiedModel.of(result, scenario, read_measurements(
                 measurements, scenario.robot, args.allow_extra_columns)[0])
@@ -177,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
                                                            **options)
     for warning in caught:
         print(f"warning: {warning.message}", file=sys.stderr)
+    model = _with_model_error(model, holdout, checked, args, within)
     write_identified_model(args.out, model)
     if args.holdout_out is not None:
         write_csv(args.holdout_out, (holdout or checked).to_frame(robot))
@@ -186,11 +200,40 @@ def main(argv: list[str] | None = None) -> int:
              + report.merge_lines(model)
              + report.registration_lines(model)
              + report.holdout_lines(holdout, result, args.holdout_seed)
-             + report.cross_validation_lines(checked))
+             + report.cross_validation_lines(checked) + _model_error_lines(model))
     print("\n".join(lines))
     written = [args.out] + [p for p in (args.holdout_out, registration_out) if p is not None]
     print("wrote " + " and ".join(str(p) for p in written))
     return 0
+
+
+def _with_model_error(model, holdout, checked, args, within=None):
+    """The model with the model error at a new pose its held-out check measured
+    (:mod:`testbed.estimator.model_error`; on the rows ``within`` of --model-error-from), for
+    predict; as it is without a check."""
+    import dataclasses
+
+    from testbed.estimator.holdout import model_error_of
+
+    if checked is not None:
+        which = "" if within is None else f"{args.holdout_by} = {args.model_error_from}"
+        return dataclasses.replace(model, model_error=checked.model_error(within, which))
+    if holdout is not None:
+        drawn = ("spread evenly" if args.holdout_seed is None
+                 else f"drawn with seed {args.holdout_seed}")
+        return dataclasses.replace(model, model_error=model_error_of(
+            (holdout,), f"--holdout {args.holdout}, {drawn}"))
+    return model
+
+
+def _model_error_lines(model) -> list[str]:
+    """What identified.csv records for predict's uncertainty beyond the covariance."""
+    error = model.model_error
+    if error is None:
+        return []
+    return [f"model error at a new pose (held-out residuals beyond the tracker's sigma and the "
+            f"estimate's error), recorded for predict: {error.std_mm:.5f} mm per coordinate, "
+            f"from {error.source}"]
 
 
 def _check_options(args) -> None:
@@ -207,6 +250,11 @@ def _check_options(args) -> None:
                                                                         args.holdout_by)):
         raise InputError("--holdout-out needs --holdout N, --holdout-by COLUMN or --folds K: say "
                          "which measurements to hold out")
+    if args.model_error_from is not None and args.holdout_by is None:
+        raise InputError(f"--model-error-from {args.model_error_from} names a block of "
+                         f"--holdout-by COLUMN; give the column that labels the rows' blocks "
+                         f"(with --folds K for a k-fold check), or drop the option to measure "
+                         f"the model error on every held-out row")
     if args.holdout_seed is not None and args.holdout is None and args.folds is None:
         fix = ("leave-one-block-out draws nothing: drop it, or add --folds K"
                if args.holdout_by is not None else "say which measurements to hold out")
@@ -218,16 +266,29 @@ def _folds(args, robot):
     """The measurements to identify (a table without the block column, when there is one) and
     the folds that check the fit, or None; refused before any fit (a K out of range, an unknown
     block column)."""
-    from testbed.estimator.holdout import Folds, read_blocks
+    from testbed.estimator.holdout import Folds, pose_numbers, read_blocks
+    from testbed.pose_set import read_measurements
 
     if args.holdout_by is None and args.folds is None:
-        return args.measurements, None
+        return args.measurements, None, None
     table, blocks = read_blocks(args.measurements, robot, args.holdout_by,
                                 args.allow_extra_columns)
+    within = None
+    if args.model_error_from is not None:
+        import numpy as np
+
+        within = np.flatnonzero(blocks == args.model_error_from)
+        if not within.size:
+            values = ", ".join(dict.fromkeys(blocks))
+            raise InputError(f"--model-error-from {args.model_error_from}: no row of "
+                             f"{args.measurements} has {args.holdout_by} = "
+                             f"{args.model_error_from!r}; name one of its blocks ({values})")
     if args.folds is None:
-        return table, Folds.of_blocks(blocks, args.holdout_by)
-    folds = Folds.k_fold(len(table), args.folds, args.holdout_seed, blocks, args.holdout_by)
-    return (table if blocks is not None else args.measurements), folds  # a file's errors name it
+        return table, Folds.of_blocks(blocks, args.holdout_by), within
+    measurements = table if blocks is not None else args.measurements  # a file's errors name it
+    poses = pose_numbers(read_measurements(measurements, robot, args.allow_extra_columns)[0])
+    folds = Folds.k_fold(len(table), args.folds, args.holdout_seed, blocks, args.holdout_by, poses)
+    return measurements, folds, within
 
 
 def _registration_path(args, scenario) -> Path | None:

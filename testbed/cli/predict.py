@@ -1,7 +1,8 @@
 """``python -m testbed predict``: the identified model's SMR positions at any poses.
 
     python -m testbed predict --identified identified.csv --poses poses.csv
-                              [--frame base|tracker] --out predicted.csv [--allow-extra-columns]
+                              [--frame base|tracker] [--model-error on|off]
+                              --out predicted.csv [--allow-extra-columns]
 
 What a user needs to check a calibration on poses it was not fitted to: ``identified.csv`` as
 ``python -m testbed identify`` writes it (it names the robot, the parameters, the merges and the
@@ -21,10 +22,16 @@ prediction that holds the true position with 95 % probability
 (:mod:`testbed.estimator.position_uncertainty`). A gravity model predicts with the arm's weight,
 the tool's mass and the compensator exactly as fitted (``identified.csv`` records them); a file
 that does not record them, or not the correlations, is refused with the fix: identify again.
-Everything is checked before any work; the output is written atomically. The
-printed summary says which covariance the model's standard errors come from (``identified.csv``'s
-``covariance`` setting: the stated σ, or scaled by σ̂; a file without it is read as stated); the
-uncertainty columns use those standard errors.
+When the identification ran a held-out check, ``identified.csv`` records the model's error at
+a new pose that the check measured, τ per coordinate beyond the tracker's noise and the estimate's
+error (:mod:`testbed.estimator.model_error`; its ``model_error_mm`` and ``model_error_source``);
+the uncertainty columns then use J Σ Jᵀ + τ² I, the prediction's error about the true position at
+a pose like the held-out ones (a new measurement adds the tracker's own noise to it), unless
+``--model-error off`` (the estimate's error alone, as without a check). Everything is checked
+before any work; the output is written atomically. The output's ``covariance`` column says which
+covariance the model's standard errors come from (``identified.csv``'s ``covariance`` setting:
+``stated`` σ, or ``scaled`` by σ̂; a file without it is read as stated) and ``model_error_mm``
+the τ the uncertainty columns include (0: none); the printed summary says both, and τ's source.
 """
 
 from __future__ import annotations
@@ -39,6 +46,8 @@ from testbed.errors import InputError
 
 _STD_COLUMNS = ("std_x_mm", "std_y_mm", "std_z_mm")
 _RADIUS_COLUMN = "radius_95_mm"
+_COVARIANCE_COLUMN = "covariance"  # stated or scaled: where the standard errors come from
+_MODEL_ERROR_COLUMN = "model_error_mm"  # the τ in the uncertainty columns, 0 when none
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,6 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--frame", choices=("base", "tracker"), default=None,
                         help="base: the robot's base frame, registration not applied; tracker: "
                         "the tracker's, registration applied (default: the model's own frame)")
+    parser.add_argument("--model-error", choices=("on", "off"), default="on",
+                        help="on: the uncertainty includes the model's error at a new pose that "
+                        "the identification's held-out check measured, when identified.csv "
+                        "records one (default); off: the estimate's error alone")
     parser.add_argument("--out", required=True, type=Path, help="predicted positions CSV to write")
     return parser
 
@@ -86,7 +99,8 @@ def main(argv: list[str] | None = None) -> int:
                          f"compliance to deflect the robot with (parameters "
                          f"{', '.join(model.parameters.names)}): drop the load columns, or "
                          f"identify a loaded scenario (elastostatic, combined, cell)")
-    predicted, covariances = model.predict_with_covariance(experiments, frame)
+    with_error = args.model_error == "on" and model.model_error is not None
+    predicted, covariances = model.predict_with_covariance(experiments, frame, with_error)
     table = experiments.to_frame(model.robot)
     for column, values in zip(POSITION_COLUMNS, predicted.T, strict=True):
         table[column] = values
@@ -94,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     for column, values in zip(_STD_COLUMNS, axis_std_mm(covariances).T, strict=True):
         table[column] = values
     table[_RADIUS_COLUMN] = radial_bound_mm(covariances, PROBABILITY)
+    table[_COVARIANCE_COLUMN] = model.covariance
+    table[_MODEL_ERROR_COLUMN] = model.model_error.std_mm if with_error else 0.0
     write_csv(args.out, table)
     where = "the robot's base frame" if frame == "base" else "the tracker's frame"
     weight = "weightless" if model.weight is None else "with the arm's weight as fitted"
@@ -101,4 +117,17 @@ def main(argv: list[str] | None = None) -> int:
           f"parameters of '{model.scenario}' ({weight}), each with its std and 95 % radius "
           f"(median {np.median(table[_RADIUS_COLUMN]):.4g} mm); wrote {args.out}")
     print(f"the model's standard errors: {covariance_label(model.covariance, model.covariance_scale)}")
+    print(f"the model's error at a new pose: {_model_error_label(model, args.model_error)}")
     return 0
+
+
+def _model_error_label(model, switch: str) -> str:
+    """Which model error the uncertainty columns include, and where it comes from."""
+    error = model.model_error
+    if error is None:
+        return ("none recorded (identified without a held-out check): the std and radius are the "
+                "estimate's error alone; identify with --folds K to measure it")
+    if switch == "off":
+        return (f"left off (--model-error off; identified.csv records {error.std_mm:.5g} mm): "
+                f"the std and radius are the estimate's error alone")
+    return (f"{error.std_mm:.5g} mm per coordinate, in the std and radius, from {error.source}")

@@ -16,11 +16,15 @@ Which rows are kept back (:class:`Folds`, one :class:`Fold` per set held out tog
   blocks first appear, and the others fitted. On axis-by-axis sweeps this asks whether the model
   fitted to the other sweeps predicts a whole sweep it never saw, where drawn rows sit between
   fitted neighbours of their own sweep.
-- k-fold (``--folds K``): every row held out once, in K folds. The rows are dealt in turn, row i
-  to fold i mod K, in the file's order or, with a seed, in an order drawn with it
-  (``default_rng(seed).permutation(m)``); with a block column the deal goes block by block, so that
-  every fold holds ⌊b/K⌋ or ⌈b/K⌉ of the b rows of every block (stratified) and every fold's fit
-  still sees every sweep. Folds are never contiguous runs of the file: on sweep data those are
+- k-fold (``--folds K``): every row held out once, in K folds. The poses are dealt in turn, pose
+  i to fold i mod K, in the order they first appear in the file or, with a seed, in an order drawn
+  with it (``default_rng(seed).permutation(poses)``), and every row goes with its pose
+  (:func:`pose_numbers`: the rows of one pose and load, its targets and repeats, are held out
+  together; a fit that sees the pose through another SMR has taken up part of that pose's own
+  error, and its held-out residual would understate the error at a new pose). With one row a
+  pose, pose i is row i. With a block column the deal goes block by block, so that every fold
+  holds ⌊b/K⌋ or ⌈b/K⌉ of the b poses of every block (stratified) and every fold's fit still
+  sees every sweep. Folds are never contiguous runs of the file: on sweep data those are
   whole sweep ends, an extrapolation that the block holdout asks for by name.
 
 All three are deterministic: a seed in, the same folds out.
@@ -56,8 +60,12 @@ errors are normalised by
 a prediction made without fold f's own residuals (:attr:`CrossValidation.inflated`; scaled
 covariances and three or more fitted folds only: with the stated σ the noise itself is what is
 missing, and a single other fold is one sample of λ). On k-fold checks, whose fits see every
-sweep, λ² stays about 1; leaving out whole sweeps it is the error model's correction for poses
+sweep, λ² stays nearer 1; leaving out whole sweeps it is the error model's correction for poses
 the fit did not see.
+
+The held-out rows of new poses also measure the model's error at a new pose beyond the
+tracker's noise and the estimate's error, τ (:mod:`~testbed.estimator.model_error`,
+:func:`model_error_of`), which ``identify`` records for ``predict``.
 
 A fold whose other rows cannot identify the parameter set (a sweep that alone sees some
 combination, or too few rows left) is not fitted but reported by name with the combinations the
@@ -93,6 +101,7 @@ from testbed.estimator.identification import IdentificationResult, identify
 from testbed.estimator.identified_model import IdentifiedModel
 from testbed.estimator.information import MAX_CONDITION, check_identifiability
 from testbed.estimator.measurement_frame import MeasurementFrame
+from testbed.estimator.model_error import ModelError, model_error_variance_mm2
 from testbed.estimator.weighting import whiten, whitening_at
 from testbed.pose_set import PoseSet, measurement_columns, read_measurements
 from testbed.robot.robot_model import RobotModel
@@ -110,6 +119,16 @@ def holdout_rows(m: int, n: int, seed: int | None = None) -> np.ndarray:
     if seed is not None:
         return np.sort(np.random.default_rng(seed).choice(m, size=n, replace=False))
     return ((np.arange(n) + 0.5) * m / n).astype(int)
+
+
+def pose_numbers(experiments: PoseSet) -> np.ndarray:
+    """Each row's pose, numbered from 0 in the order the poses first appear, shape (m,): rows of
+    the same joint angles and load (the targets of one pose, its repeats) share a number."""
+    poses = np.hstack([experiments.q_rad, experiments.wrench.as_array])
+    _, first, inverse = np.unique(poses, axis=0, return_index=True, return_inverse=True)
+    rank = np.empty(len(first), dtype=int)
+    rank[np.argsort(first)] = np.arange(len(first))
+    return rank[inverse.ravel()]
 
 
 def check_holdout(m: int, n: int, p: int) -> None:
@@ -199,25 +218,35 @@ class Folds:
 
     @classmethod
     def k_fold(cls, m: int, k: int, seed: int | None = None, blocks: np.ndarray | None = None,
-               column: str | None = None) -> Folds:
-        """``k`` folds of the ``m`` rows, dealt in turn (the module), stratified by ``blocks``.
+               column: str | None = None, poses: np.ndarray | None = None) -> Folds:
+        """``k`` folds of the ``m`` rows, their poses dealt in turn (the module), stratified by
+        ``blocks``.
+
+        Args:
+            poses: Each row's pose number (:func:`pose_numbers`), shape (m,); None: every row
+                its own pose.
 
         Raises:
-            InputError: k < 2 or k > m (:func:`_check_folds`).
+            InputError: k < 2 or k more than the poses (:func:`_check_folds`).
         """
-        _check_folds(m, k)
-        order = np.arange(m) if seed is None else np.random.default_rng(seed).permutation(m)
+        poses = np.arange(m) if poses is None else np.asarray(poses)
+        n = int(poses.max()) + 1 if m else 0
+        _check_folds(n, k)
+        order = np.arange(n) if seed is None else np.random.default_rng(seed).permutation(n)
         if blocks is not None:
             first = {value: i for i, value in enumerate(dict.fromkeys(blocks))}
-            codes = np.array([first[value] for value in blocks])
+            codes = np.empty(n, dtype=int)
+            codes[poses[::-1]] = [first[value] for value in blocks[::-1]]  # a pose's first row's
             order = order[np.argsort(codes[order], kind="stable")]
-        fold_of = np.empty(m, dtype=int)
-        fold_of[order] = np.arange(m) % k
-        folds = tuple(Fold(f"fold {i + 1} of {k}", np.flatnonzero(fold_of == i)) for i in range(k))
+        fold_of = np.empty(n, dtype=int)
+        fold_of[order] = np.arange(n) % k
+        folds = tuple(Fold(f"fold {i + 1} of {k}", np.flatnonzero(fold_of[poses] == i))
+                      for i in range(k))
         dealt = "in the file's order" if seed is None else f"in an order drawn with seed {seed}"
         strata = "" if blocks is None else f", stratified by {column!r} (every fold a share of " \
                                            f"every block)"
-        return cls(folds, f"{k}-fold, rows dealt in turn {dealt}{strata}")
+        unit = "rows" if n == m else f"poses ({n}, every row with its pose)"
+        return cls(folds, f"{k}-fold, {unit} dealt in turn {dealt}{strata}")
 
 
 def read_blocks(measurements: pd.DataFrame | str | Path, robot: RobotModel, column: str | None,
@@ -292,6 +321,8 @@ class HoldoutResiduals:
         basis: The fit's covariance, ``stated`` or ``scaled``.
         inflation: λ² of the module, the factor on the estimate's part already in
             ``predicted_covariance_mm2`` (1: the fit's own covariance).
+        new_pose: Which rows hold a pose (and load) the fit did not see, shape (n,), bool
+            (None: not known, every row taken as new).
     """
 
     rows: np.ndarray
@@ -304,6 +335,7 @@ class HoldoutResiduals:
     estimate_covariance_mm2: np.ndarray | None = None
     basis: str = "stated"
     inflation: float = 1.0
+    new_pose: np.ndarray | None = None
 
     @classmethod
     def joined(cls, parts: tuple[HoldoutResiduals, ...], label: str) -> HoldoutResiduals:
@@ -317,6 +349,7 @@ class HoldoutResiduals:
                             [part.experiments.targets_measured for part in parts]))
         estimate = [part.estimate_covariance_mm2 for part in parts]
         bases = {part.basis for part in parts}
+        new = [part.new_pose for part in parts]
         return cls(np.concatenate([part.rows for part in parts]), poses,
                    np.vstack([part.residuals_mm for part in parts]),
                    np.vstack([part.predicted_covariance_mm2 for part in parts]),
@@ -324,7 +357,8 @@ class HoldoutResiduals:
                    max(part.noise_scale for part in parts),
                    None if any(e is None for e in estimate) else np.vstack(estimate),
                    bases.pop() if len(bases) == 1 else "mixed",
-                   max(part.inflation for part in parts))
+                   max(part.inflation for part in parts),
+                   None if any(n is None for n in new) else np.concatenate(new))
 
     def inflated_by(self, inflation: float) -> HoldoutResiduals:
         """These residuals with the estimate's part of C_i multiplied by ``inflation`` (λ²)."""
@@ -334,6 +368,22 @@ class HoldoutResiduals:
             * self.estimate_covariance_mm2
         return dataclasses.replace(self, predicted_covariance_mm2=covariance,
                                    inflation=float(inflation))
+
+    def new_pose_terms(self, within: np.ndarray | None = None
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The rows of new poses' residuals r [mm], the tracker's noise as stated σ² Σ_i and the
+        fit's own estimate error J Σ Jᵀ (λ² = 1) [mm²], for :func:`model_error_of`; only the
+        measurements' rows ``within`` (counted from 0) when given; None when the estimate's
+        part is not kept apart."""
+        if self.estimate_covariance_mm2 is None:
+            return None
+        new = np.ones(len(self.rows), dtype=bool) if self.new_pose is None else self.new_pose
+        if within is not None:
+            new = new & np.isin(self.rows, within)
+        estimate = self.estimate_covariance_mm2[new]
+        noise = (self.predicted_covariance_mm2[new] - self.inflation * estimate) \
+            / self.noise_scale**2
+        return self.residuals_mm[new], noise, estimate
 
     @property
     def distances_mm(self) -> np.ndarray:
@@ -464,6 +514,16 @@ class CrossValidation:
                                              in zip(self.fitted, factors, strict=True)),
                                        "pooled, inflated")
 
+    def model_error(self, within: np.ndarray | None = None, which: str = ""
+                    ) -> ModelError | None:
+        """τ from every fitted fold's rows of new poses (:func:`model_error_of`), those among
+        the measurements' rows ``within`` (counted from 0; ``which`` says what they are) when
+        given; None where none was fitted or none holds a new pose."""
+        folds = len(self.fitted) + len(self.unfitted)
+        rows = f"; the rows {which}" if which else ""
+        return model_error_of(self.fitted, f"{self.how}; {len(self.fitted)} of {folds} folds "
+                                           f"fitted{rows}", within)
+
     def to_frame(self, robot: RobotModel) -> pd.DataFrame:
         """The fitted folds' :meth:`HoldoutResiduals.to_frame`, with a ``fold`` column, the
         fold's ``noise_scale`` (s) and, where :attr:`inflations` exist, its ``inflation`` (λ²_f)
@@ -484,6 +544,20 @@ class CrossValidation:
 
 
 _MIN_FOLDS_FOR_INFLATION = 3  # a fold's λ² from at least two others
+
+
+def model_error_of(parts: tuple[HoldoutResiduals, ...], source: str,
+                   within: np.ndarray | None = None) -> ModelError | None:
+    """τ (:mod:`~testbed.estimator.model_error`) from the held-out rows of new poses of these
+    parts (those among the measurements' rows ``within`` when given), each row's noise with its
+    own fold's s; its source names ``source`` and the rows it rests on. None when no row holds
+    a new pose."""
+    terms = [part.new_pose_terms(within) for part in parts]
+    if not terms or any(t is None for t in terms) or not sum(len(t[0]) for t in terms):
+        return None
+    residuals, noise, estimate = (np.concatenate(column) for column in zip(*terms, strict=True))
+    return ModelError(math.sqrt(model_error_variance_mm2(residuals, noise, estimate)),
+                      f"{source}; {len(residuals)} held-out measurements of new poses")
 
 
 def _inflation(parts: tuple[HoldoutResiduals, ...]) -> float:
@@ -560,10 +634,11 @@ class _FoldFitter:
                       + estimate)
         poses = np.hstack([self.experiments.q_rad, self.experiments.wrench.as_array])
         fitted = poses[self.others(fold)]
-        repeated = sum(bool(np.any(np.all(fitted == poses[row], axis=1))) for row in rows)
+        seen = np.array([bool(np.any(np.all(fitted == poses[row], axis=1))) for row in rows])
         return HoldoutResiduals(rows, part,
-                                self.measured[rows] - predicted, covariance, repeated, fold.label,
-                                scale, estimate, result.covariance_basis)
+                                self.measured[rows] - predicted, covariance, int(seen.sum()),
+                                fold.label, scale, estimate, result.covariance_basis,
+                                new_pose=~seen)
 
 
 def identify_with_holdout(measurements: pd.DataFrame | str | Path, scenario: ScenarioOnRobot,

@@ -37,6 +37,7 @@ from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.estimator_model import EstimatorModel
 from testbed.estimator.measurement_frame import MeasurementFrame
 from testbed.estimator.merge_relations import at_estimate, merge_relations
+from testbed.estimator.model_error import ModelError
 from testbed.estimator.position_uncertainty import position_covariances
 from testbed.estimator.registration import Registration, registration_of
 from testbed.pose_set import PoseSet
@@ -78,6 +79,9 @@ class IdentifiedModel:
             does not, and predicts nothing (it would drop or invent the weight).
         correlation: The parameters' correlation matrix, shape (p, p), or None when not stated;
             the covariance is diag(std) · correlation · diag(std).
+        model_error: The model's error at a new pose beyond the tracker's noise, τ, as a
+            held-out check of the fit measured it (:mod:`~testbed.estimator.model_error`), or
+            None without one.
     """
 
     robot: RobotModel
@@ -96,6 +100,7 @@ class IdentifiedModel:
     weight: ArmWeight | None = None
     weight_stated: bool = True
     correlation: np.ndarray | None = None
+    model_error: ModelError | None = None
 
     def __post_init__(self) -> None:
         p = len(self.parameters)
@@ -252,11 +257,15 @@ class IdentifiedModel:
         return model.predict_mm(self.estimate[keep], experiments.q_rad, experiments.wrench,
                                 experiments.target)
 
-    def predict_with_covariance(self, experiments: PoseSet, frame: str | None = None):
-        """The positions of :meth:`predict_mm` and their covariances J Σ Jᵀ, shapes (m, 3) [mm]
-        and (m, 3, 3) [mm²], J = dp/dX at the estimate (the exact Jacobian, springs and weight in
-        it) and Σ the covariance of the parameters the frame uses (the robot's alone in the base
-        frame: the registration's share of the uncertainty is the tracker frame's).
+    def predict_with_covariance(self, experiments: PoseSet, frame: str | None = None,
+                                model_error: bool = True):
+        """The positions of :meth:`predict_mm` and their covariances J Σ Jᵀ (+ τ² I), shapes
+        (m, 3) [mm] and (m, 3, 3) [mm²], J = dp/dX at the estimate (the exact Jacobian, springs
+        and weight in it) and Σ the covariance of the parameters the frame uses (the robot's
+        alone in the base frame: the registration's share of the uncertainty is the tracker
+        frame's); with ``model_error`` and a :attr:`model_error`, plus its τ² I, the model's
+        own error at a new pose (isotropic: the same in either frame), so that the covariance is
+        that of the prediction about the true position, not of the estimate alone.
 
         Raises:
             InputError: as :meth:`predict_mm`, and a model that states no correlations.
@@ -265,7 +274,10 @@ class IdentifiedModel:
         covariance = self.covariance_matrix[np.ix_(keep, keep)]
         positions, jacobian = model.predict_with_jacobian(self.estimate[keep], experiments.q_rad,
                                                           experiments.wrench, experiments.target)
-        return positions, position_covariances(jacobian, covariance)
+        covariances = position_covariances(jacobian, covariance)
+        if model_error and self.model_error is not None:
+            covariances = covariances + self.model_error.covariance_mm2()
+        return positions, covariances
 
     def _model_in(self, frame: str | None) -> tuple[EstimatorModel, np.ndarray]:
         """The model that predicts in ``frame`` (default the measurements') and the mask of the

@@ -14,7 +14,11 @@ setting         one fact about the model; ``name`` one of :data:`SETTINGS`, each
                 as ``[tracker] rotation_deg``; zeros for the base frame); and, optional (a file
                 without them reads as the stated σ), ``covariance`` (``stated``: the std come
                 from the tracker's σ; ``scaled``: from σ̂, the residuals' χ²/dof) and
-                ``covariance_scale`` (the factor on every std, σ̂/σ; 1 when stated)
+                ``covariance_scale`` (the factor on every std, σ̂/σ; 1 when stated); and,
+                optional, the model error at a new pose a held-out check measured
+                (:mod:`~testbed.estimator.model_error`): ``model_error_mm`` (τ per
+                coordinate, unit ``mm``) with ``model_error_source`` (the check, in words),
+                both or neither
 parameter       an identified parameter: ``value`` its estimate, ``std`` its standard error,
                 ``unit`` its unit, ``combination`` what it stands for (``d1 + base.z_mm`` when
                 the base's z merged into d1, first order; then, where a merged parameter
@@ -73,6 +77,7 @@ from testbed.errors import InputError, ModelFileError, did_you_mean
 from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.gravity import GravityModel
 from testbed.estimator.identified_model import COVARIANCES, FRAMES, IdentifiedModel
+from testbed.estimator.model_error import ModelError
 from testbed.estimator.registration import SIX
 from testbed.robot.compensator import WeightCompensator
 from testbed.robot.robot_model import ASSETS_DIR, RobotModel, load_robot
@@ -85,6 +90,7 @@ KINDS = ("setting", "parameter", "merged", "unseen", "registration", "correlatio
 _PLACEMENT = ("frame.x_mm", "frame.y_mm", "frame.z_mm", "frame.rot_x_deg", "frame.rot_y_deg",
              "frame.rot_z_deg")
 _COVARIANCE_SETTINGS = ("covariance", "covariance_scale")  # optional: absent reads as stated, 1
+_MODEL_ERROR_SETTINGS = ("model_error_mm", "model_error_source")  # optional: both or neither
 SETTINGS = ("format", "scenario", "robot", "robot_sha256", "frame") + _PLACEMENT
 _TRANSFORM = tuple(f"T{row}{column}" for row in range(1, 5) for column in range(1, 5))
 _REGISTRATION = SIX + _TRANSFORM
@@ -123,6 +129,9 @@ def _identified_rows(model: IdentifiedModel) -> list[tuple[str, ...]]:
              for name, value in zip(_PLACEMENT, placement, strict=True)]
     rows += [("setting", "covariance", model.covariance, "", "", ""),
              ("setting", "covariance_scale", _number(model.covariance_scale), "", "", "")]
+    if model.model_error is not None:
+        rows += [("setting", "model_error_mm", _number(model.model_error.std_mm), "", "mm", ""),
+                 ("setting", "model_error_source", model.model_error.source, "", "", "")]
     rows += [("parameter", name, _number(value), _number(std), unit, combination)
              for name, value, std, unit, combination in zip(
                  model.parameters.names, model.estimate, model.std, model.parameters.units,
@@ -171,6 +180,8 @@ def unit_of(name: str) -> str:
     """The unit of a setting or registration entry: ``mm``, ``deg``, a weight's or ``""``."""
     if name in _WEIGHT_UNITS:
         return _WEIGHT_UNITS[name]
+    if name == "model_error_mm":
+        return "mm"
     if name in _TRANSFORM:
         return "mm" if name[2] == "4" and name[1] != "4" else ""
     return name.rsplit("_", 1)[1] if name in _PLACEMENT + SIX else ""
@@ -221,7 +232,8 @@ def read_identified_model(path: str | Path) -> IdentifiedModel:
                             combinations, tuple(merged), tuple(name for name, _ in unseen),
                             settings["frame"][0], tuple(placement[:3]), tuple(placement[3:]),
                             covariance, scale, weight=weight, weight_stated=stated,
-                            correlation=_correlation(kinds["correlation"], parameters, path))
+                            correlation=_correlation(kinds["correlation"], parameters, path),
+                            model_error=_model_error(settings, path))
     _check_registration(kinds["registration"], model, path)
     return model
 
@@ -247,6 +259,28 @@ def _covariance(settings, path: Path) -> tuple[str, float]:
                          f"{scale!r} does not fit a {basis} covariance: 1 when stated, a "
                          f"positive sigma-hat/sigma when scaled")
     return basis, scale
+
+
+def _model_error(settings, path: Path) -> ModelError | None:
+    """The model error the file records, or None when it records none; one of the two settings
+    without the other, a std that is not a finite number >= 0 or an empty source is refused."""
+    given = [name for name in _MODEL_ERROR_SETTINGS if name in settings]
+    if not given:
+        return None
+    fix = "identify again with the held-out check rather than editing an identified model"
+    if len(given) == 1:
+        other = next(name for name in _MODEL_ERROR_SETTINGS if name not in given)
+        raise InputError(f"{path}: row {settings[given[0]][1]}: {given[0]} without {other}; a "
+                         f"model error states its std and the check that measured it; {fix}")
+    std = _float(settings["model_error_mm"], "model_error_mm", path)
+    if std < 0:
+        raise InputError(f"{path}: row {settings['model_error_mm'][1]}: model_error_mm is "
+                         f"{std!r}, a std in mm is >= 0; {fix}")
+    source, number = settings["model_error_source"]
+    if not source.strip():
+        raise InputError(f"{path}: row {number}: model_error_source is empty; it names the "
+                         f"held-out check that measured model_error_mm; {fix}")
+    return ModelError(std, source)
 
 
 def _refuse_other_tables(path: Path) -> None:
@@ -283,7 +317,7 @@ def _settings(rows, path: Path) -> dict[str, tuple[str, int]]:
     found: dict[str, tuple[str, int]] = {}
     for row in rows:
         number, _, name, value = row[:4]
-        known = SETTINGS + _COVARIANCE_SETTINGS + _WEIGHT_SETTINGS
+        known = SETTINGS + _COVARIANCE_SETTINGS + _MODEL_ERROR_SETTINGS + _WEIGHT_SETTINGS
         if name not in known:
             raise InputError(f"{path}: row {number}: unknown setting {name!r}"
                              f"{did_you_mean(name, known)}; the settings are {', '.join(known)}")
