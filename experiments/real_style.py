@@ -21,15 +21,18 @@ the files in the controller's angles (FANUC's J3 from the horizontal):
   with the stated σ, and the normalised held-out errors (error over the std predicted for that
   row: the measurement's own noise and the estimate's error, :mod:`testbed.estimator.holdout`)
   pooled over the folds;
-- the check of ``predict`` on the kept-back poses: its std (the estimate's error at the pose)
-  with the measurement's own noise, σ̂ (scaled) or σ (stated), against the measured error.
+- the check of ``predict`` on the kept-back poses, its std with the measurement's own noise
+  against the measured error: with the model error at a new pose that the k-fold check measured
+  and ``identified.csv`` records (τ, :mod:`testbed.estimator.model_error`) and the tracker's σ;
+  without it (``--model-error off``: the estimate's error alone) and σ̂; or stated, with σ.
 
 Writes into the results folder (``results/real-style`` by default): the model file copy
 ``r2000ic_165f_three_smr.xml``, the scenario ``real_style.toml``, ``plan.csv``, the truth
 ``truth.json``, ``measurements.csv`` (with ``sweep``), ``validation_poses.csv`` and
 ``validation_measurements.csv``, ``identified.csv`` (and its registration), the held-out tables
-``holdout_<kfold|sweep>_<scaled|stated>.csv``, ``predictions.csv`` (and
-``fitted_predictions.csv``, the fitted poses, for the fit's residuals), the summary table
+``holdout_<kfold|sweep>_<scaled|stated>.csv``, ``predictions.csv`` (with the model error),
+``predictions_without_model_error.csv`` (``--model-error off``) and ``fitted_predictions.csv``
+(the fitted poses, for the fit's residuals), the summary table
 ``real_style`` (CSV + Markdown) and ``REPORT.md``. Run with the others by ``python -m
 experiments``, they go into the subfolder ``real-style/`` of the study's folder (``FOLDER``).
 ``--quick`` (seconds, for the tests): sweeps of the first three axes only, a smaller dataset, 4
@@ -60,6 +63,7 @@ _SMR = '<site name="smr" pos="0.1 0 0.25" size="0.0191" material="smr" group="2"
 # two more SMRs on the tool, a hand's width apart, as a real calibration tool carries them [m]
 _MORE_SMRS = ('<site name="smr_b" pos="-0.08 0.06 0.22" size="0.0191" material="smr" group="2"/>'
               '<site name="smr_c" pos="0.02 -0.1 0.18" size="0.0191" material="smr" group="2"/>')
+GENERAL = "general"  # the random poses' block: the rows like the kept-back poses
 SIGMA_MM = 0.01  # the tracker's noise per coordinate, the scenario's (a modern tracker at 3-5 m)
 MASS_SCALE = 1.1  # the truth's links and tool 10 % heavier than the model's masses
 TRANSMISSION_ARCSEC = 8.0  # the gears' error spread (the module): residuals 5-10 sigma
@@ -148,7 +152,7 @@ def poses(robot, size: Size, rng: np.random.Generator) -> tuple[pd.DataFrame, pd
         sweeps.append((f"j{j + 1}", q))
     low, high = np.array(GENERAL_RANGE_DEG).T
     general = low + (high - low) * rng.random((size.general + size.validation, n))
-    rows = [*sweeps, ("general", general[:size.general])]
+    rows = [*sweeps, (GENERAL, general[:size.general])]
     fitted = pd.DataFrame(np.vstack([q for _, q in rows]), columns=robot.joint_columns)
     fitted.insert(0, "sweep", np.concatenate([[name] * len(q) for name, q in rows]))
     kept = pd.DataFrame(general[size.general:], columns=robot.joint_columns)
@@ -191,7 +195,8 @@ def run(options) -> list[str]:
     config = ["--config", out / CONFIG]
     base = ["identify", *config, "--measurements", out / "measurements.csv", "--accept-residuals"]
     for covariance in ("scaled",) if options.quick else ("scaled", "stated"):
-        for check, how in (("kfold", ["--folds", size.folds, "--holdout-by", "sweep"]),
+        for check, how in (("kfold", ["--folds", size.folds, "--holdout-by", "sweep",
+                                      "--model-error-from", GENERAL]),
                            ("sweep", ["--holdout-by", "sweep"])):
             name = f"holdout_{check}_{covariance}"
             keep = covariance == "scaled" and check == "kfold"  # the fit to all, written once
@@ -204,10 +209,12 @@ def run(options) -> list[str]:
                 identified.unlink()
                 identified.with_name(identified.stem + "-registration.txt").unlink()
     _portable(out / "identified.csv")
-    for poses_file, predicted in (("validation_poses.csv", "predictions.csv"),
-                                  ("measurements.csv", "fitted_predictions.csv")):
+    for poses_file, predicted, error in (
+            ("validation_poses.csv", "predictions.csv", "on"),
+            ("validation_poses.csv", "predictions_without_model_error.csv", "off"),
+            ("measurements.csv", "fitted_predictions.csv", "on")):
         _command(predict.main, ["predict", "--identified", out / "identified.csv", "--poses",
-                                out / poses_file, "--out", out / predicted,
+                                out / poses_file, "--model-error", error, "--out", out / predicted,
                                 "--allow-extra-columns"])
     summary = summarise(out, size, options.quick)
     written = write_table(out, "real_style", summary,
@@ -287,19 +294,31 @@ def summarise(out: Path, size: Size, quick: bool) -> pd.DataFrame:
             row["stated_by_command"] = _rms(pd.read_csv(out / f"holdout_{check}_stated.csv")
                                             [_NORMALISED].to_numpy())
         rows.append(row)
+    rows.append(_kept_back(out, sigma_hat))
+    return pd.DataFrame(rows)
+
+
+def _kept_back(out: Path, sigma_hat: float) -> dict:
+    """The summary's row of ``predict`` on the kept-back poses: each coordinate's error over the
+    std a new measurement has, the prediction's (``std_*_mm``) and the tracker's noise together:
+    scaled, with the model error predict includes and σ; σ̂ alone, the estimate's error
+    (``--model-error off``) and σ̂; stated, that over σ̂/σ and σ."""
+    from testbed.estimator.holdout import _normalised_rms_interval
+
     predicted = pd.read_csv(out / "predictions.csv")
+    without = pd.read_csv(out / "predictions_without_model_error.csv")
     measured = pd.read_csv(out / "validation_measurements.csv")
     error = measured[_POSITION].to_numpy() - predicted[_POSITION].to_numpy()
-    std = predicted[_STD].to_numpy()  # the estimate's error at the pose, scaled covariance
+    std, estimate = predicted[_STD].to_numpy(), without[_STD].to_numpy()
     scale = sigma_hat / SIGMA_MM
     low, high = _normalised_rms_interval(error.size)
-    rows.append({"check": "predict on kept-back poses", "folds": 1, "held_out": len(error),
-                 "held_out_rms_mm": _rms(error),
-                 "normalised_rms_stated": _rms(error / np.sqrt((std / scale)**2 + SIGMA_MM**2)),
-                 "normalised_rms_sigma_hat": _rms(error / np.sqrt(std**2 + sigma_hat**2)),
-                 "normalised_rms_scaled": np.nan, "inflation_min": np.nan,
-                 "inflation_max": np.nan, "interval_low": low, "interval_high": high})
-    return pd.DataFrame(rows)
+    return {"check": "predict on kept-back poses", "folds": 1, "held_out": len(error),
+            "held_out_rms_mm": _rms(error),
+            "normalised_rms_stated": _rms(error / np.sqrt((estimate / scale)**2 + SIGMA_MM**2)),
+            "normalised_rms_sigma_hat": _rms(error / np.sqrt(estimate**2 + sigma_hat**2)),
+            "normalised_rms_scaled": _rms(error / np.sqrt(std**2 + SIGMA_MM**2)),
+            "inflation_min": np.nan, "inflation_max": np.nan, "interval_low": low,
+            "interval_high": high}
 
 
 def fit_summary(out: Path, robot) -> dict:
@@ -352,6 +371,8 @@ def report(out: Path, robot, summary: pd.DataFrame, size: Size) -> str:
     gear = ", ".join(f"J{j + 1} {v:.1f}" for j, v in enumerate(fit["gear_rms_arcsec"]))
     by_kind = _kfold_by_kind(out, size)
     predicted = checks.loc["predict on kept-back poses"]
+    errors = model_error_summary(out) | _pose_shared(out, size)
+    predicted_estimate_mm = _rms(pd.read_csv(out / "predictions_without_model_error.csv")[_STD])
     shown = summary[["check", "held_out", "held_out_rms_mm", "normalised_rms_stated",
                      "normalised_rms_sigma_hat", "normalised_rms_scaled", "inflation_min",
                      "inflation_max", "interval_low", "interval_high"]]
@@ -410,10 +431,14 @@ testbed/estimator/holdout.py): **stated**, with the tracker's σ (`--covariance 
 **σ̂ alone**, the covariance scaled by the fit's residuals; **scaled**, with σ̂ and the estimate's
 error J Σ Jᵀ inflated by λ² from the *other* folds' held-out residuals (the design effect of
 errors that repeat along a sweep; `inflation` in the tables). The 95 % interval is where the RMS
-lies if the error model holds. The k-fold check deals the rows to the folds in turn within each
-sweep, so its K is prime to the three SMRs a pose: with K = 3 each fold would hold one SMR's rows
-and the others could not place it. Commands: `identify … --folds {size.folds} --holdout-by sweep`
-and `identify … --holdout-by sweep`, each with `--covariance scaled` and `stated`.
+lies if the error model holds. The k-fold check deals the poses to the folds in turn within each
+sweep, a pose's three SMRs held out together: a fit that saw the pose through another SMR would
+have taken up part of that pose's own error (the three SMRs of a pose share
+{100 * errors["pose_share"]:.1f} % of the kept-back error's square), and its held-out residual
+would understate the error at a new pose. Commands: `identify … --folds {size.folds} --holdout-by
+sweep --model-error-from {GENERAL}` and `identify … --holdout-by sweep`, each with `--covariance
+scaled` and `stated`. For `predict` (last row) **scaled** is its std with the model error τ below
+and the tracker's σ, **σ̂ alone** its std without τ (`--model-error off`) and σ̂.
 
 {markdown_table(shown)}
 
@@ -424,14 +449,80 @@ leaving out whole sweeps it is {sweep.normalised_rms_scaled:.3f} scaled, where �
 repeat along the sweep, which the fit's covariance treats as independent) and the stated σ
 {sweep.normalised_rms_stated:.2f}: the unscaled uncertainties are several times too small.
 
-`predict` on the {size.validation} kept-back random poses (`predictions.csv`: std_x/y/z_mm, the
-estimate's error at the pose, and radius_95_mm), with the measurement's own noise added (σ̂, or σ
-stated): normalised RMS {predicted.normalised_rms_sigma_hat:.3f} with σ̂,
-{predicted.normalised_rms_stated:.2f} stated. σ̂ is an average over sweeps and random poses, and
-the random poses carry more of the gears' error: a sweep holds five axes still, whose errors the
-fit then takes for offsets. The k-fold check shows it row by row, normalised RMS
-{by_kind["sweep"]:.3f} on the sweeps' rows and {by_kind["general"]:.3f} on the random poses'.
+## Predictions on new poses
+
+The k-fold check also measures the model's error at a pose the fit did not see, beyond the
+tracker's noise and the estimate's error (testbed/estimator/model_error.py): τ² = mean r² − σ² −
+mean J Σ Jᵀ over the held-out coordinates, one number for the three. `identify` records it in
+`identified.csv` (`model_error_mm` = {errors["recorded_mm"]:.5f} mm, `model_error_source`:
+"{errors["source"]}"), and `predict` adds τ² I to J Σ Jᵀ in its std_x/y/z_mm and radius_95_mm
+(columns `covariance` and `model_error_mm` say what it used): the error of the prediction about
+where the SMR really is, at a pose like the held-out ones; a measurement adds the tracker's σ.
+It is taken from the {errors["general_rows"]} held-out rows of random poses
+(`--model-error-from {GENERAL}`; recomputed from `holdout_kfold_scaled.csv`:
+{errors["general_mm"]:.5f} mm), the rows like the kept-back ones: the sweeps hold five axes still,
+whose gear errors the fit then takes for offsets, and show less of it (normalised RMS scaled
+{by_kind["sweep"]:.3f} on the sweeps' held-out rows, {by_kind["general"]:.3f} on the random
+poses'), so that τ from every held-out row, {errors["every_mm"]:.5f} mm, is too small for random
+poses. Why τ and not λ²: at poses like the fitted ones the estimate's error is a small part of the
+prediction's (J Σ Jᵀ about {predicted_estimate_mm:.3f} mm per coordinate against the kept-back
+poses' error of {predicted.held_out_rms_mm:.3f} mm); what is missing there is the model's own error at
+the pose, which no factor on J Σ Jᵀ carries, while λ² is the correction for a fit extrapolating to
+a sweep it never saw, where the estimate's error is what grows.
+
+`predict` on the {size.validation} kept-back random poses (`predictions.csv`, and
+`predictions_without_model_error.csv` with `--model-error off`), each coordinate's error over
+√(std² + σ²): normalised RMS **{predicted.normalised_rms_scaled:.3f}** with τ
+({predicted.interval_low:.3f} to {predicted.interval_high:.3f} holds it with 95 % for a correct
+error model), {errors["kept_back_with_every"]:.3f} with τ from every held-out row,
+{predicted.normalised_rms_sigma_hat:.3f} without τ but with σ̂ as the measurement's noise, and
+{predicted.normalised_rms_stated:.2f} stated. The interval counts the {3 * predicted.held_out:.0f}
+coordinates as independent; the three SMRs of a pose share its error, so the RMS spreads as that of
+about {size.validation * 3} coordinates, {errors["pose_low"]:.3f} to {errors["pose_high"]:.3f}.
 """
+
+
+def model_error_summary(out: Path) -> dict:
+    """The model error at a new pose: τ as ``identified.csv`` records it and its source; τ
+    recomputed from the k-fold table's rows of random poses, and from all its rows (the module
+    testbed.estimator.model_error's τ², each row's noise σ² and estimate error J Σ Jᵀ read back
+    from its predicted std, noise scale and fold); and the kept-back poses' normalised RMS with
+    τ from all rows, which the random poses' own τ replaces."""
+    from testbed.estimator.identified_model_file import read_identified_model
+
+    recorded = read_identified_model(out / "identified.csv").model_error
+    table = pd.read_csv(out / "holdout_kfold_scaled.csv")
+    general = pd.read_csv(out / "measurements.csv")["sweep"].to_numpy()[table["row"] - 1] \
+        == GENERAL
+    r2 = table[_RESIDUALS].to_numpy()**2
+    estimate = (table[[f"predicted_std_{a}_mm" for a in "xyz"]].to_numpy()**2
+                - (table["noise_scale"].to_numpy()[:, None] * SIGMA_MM)**2)
+
+    def tau(rows) -> float:
+        return float(np.sqrt(max(np.mean(r2[rows]) - np.mean(estimate[rows]) - SIGMA_MM**2, 0)))
+
+    every = tau(slice(None))
+    predicted = pd.read_csv(out / "predictions_without_model_error.csv")
+    error = (pd.read_csv(out / "validation_measurements.csv")[_POSITION].to_numpy()
+             - predicted[_POSITION].to_numpy())
+    with_every = _rms(error / np.sqrt(predicted[_STD].to_numpy()**2 + every**2 + SIGMA_MM**2))
+    return {"recorded_mm": recorded.std_mm, "source": recorded.source,
+            "general_mm": tau(general), "general_rows": int(general.sum()), "every_mm": every,
+            "kept_back_with_every": with_every}
+
+
+def _pose_shared(out: Path, size: Size) -> dict[str, float]:
+    """The kept-back errors' share of their square that a pose's targets have in common (the
+    square of their mean over the targets), and the 95 % range of the normalised RMS of one
+    unit-variance coordinate per pose and axis (√(χ²/N), N = 3 per pose)."""
+    from testbed.estimator.holdout import _normalised_rms_interval
+
+    predicted = pd.read_csv(out / "predictions.csv")
+    error = (pd.read_csv(out / "validation_measurements.csv")[_POSITION].to_numpy()
+             - predicted[_POSITION].to_numpy()).reshape(size.validation, -1, 3)
+    low, high = _normalised_rms_interval(3 * size.validation)
+    return {"pose_share": float(np.mean(error.mean(axis=1)**2) / np.mean(error**2)),
+            "pose_low": low, "pose_high": high}
 
 
 def _kfold_by_kind(out: Path, size: Size) -> dict[str, float]:

@@ -161,7 +161,8 @@ def test_quick_run_writes_a_session_in_controller_angles_with_three_smrs(quick):
     assert (j2.q3_deg == real_style.HOME_DEG[2]).all()  # the controller's J3 holds; the model's
     model_q = robot.from_controller(np.deg2rad(j2[list(robot.joint_columns)].to_numpy()))
     np.testing.assert_allclose(model_q[:, 2], model_q[:, 1], atol=1e-12)  # joint_3 moves with J2
-    for name in ("identified.csv", "predictions.csv", "holdout_kfold_scaled.csv",
+    for name in ("identified.csv", "predictions.csv", "predictions_without_model_error.csv",
+                 "holdout_kfold_scaled.csv",
                  "holdout_sweep_scaled.csv", "REPORT.md", "truth.json"):
         assert (quick / name).is_file()
     predicted = pd.read_csv(quick / "predictions.csv")
@@ -205,3 +206,30 @@ def test_committed_run_meets_the_issue_s_must_hold():
         assert 0.8 <= row.normalised_rms_scaled <= 1.25, (check, row.normalised_rms_scaled)
         assert row.normalised_rms_stated >= 3.0
         assert row.stated_by_command == pytest.approx(row.normalised_rms_stated, rel=1e-6)
+
+
+def test_committed_predict_is_honest_on_the_kept_back_poses_with_the_recorded_model_error():
+    """The kept-back poses' normalised RMS with the model error identified.csv records lies in
+    its χ² interval, where σ̂ alone does not; predict's std is the estimate's (--model-error
+    off) with τ² added; τ is the one the k-fold table's rows of random poses give again."""
+    summary = pd.read_csv(COMMITTED / "real_style.csv").set_index("check")
+    kept = summary.loc["predict on kept-back poses"]
+    assert kept.interval_low <= kept.normalised_rms_scaled <= kept.interval_high
+    assert kept.normalised_rms_sigma_hat > kept.interval_high
+    errors = real_style.model_error_summary(COMMITTED)
+    assert "stratified by 'sweep'" in errors["source"] and "sweep = general" in errors["source"]
+    assert errors["recorded_mm"] == pytest.approx(errors["general_mm"], rel=1e-9)
+    assert errors["every_mm"] < errors["recorded_mm"]  # the sweeps show less of the gears' error
+    std = [f"std_{a}_mm" for a in "xyz"]
+    on = pd.read_csv(COMMITTED / "predictions.csv")
+    off = pd.read_csv(COMMITTED / "predictions_without_model_error.csv")
+    np.testing.assert_allclose(on[std]**2, off[std]**2 + errors["recorded_mm"]**2, rtol=1e-12)
+    assert set(on.covariance) == {"scaled"} and set(off.model_error_mm) == {0.0}
+
+
+def test_quick_run_records_the_model_error_of_its_random_poses(quick):
+    errors = real_style.model_error_summary(quick)
+    assert "sweep = general" in errors["source"]
+    assert errors["recorded_mm"] == pytest.approx(errors["general_mm"], rel=1e-9)
+    assert errors["recorded_mm"] > 2 * real_style.SIGMA_MM  # gears and masses the model lacks
+    assert (quick / "predictions_without_model_error.csv").is_file()
