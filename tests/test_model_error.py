@@ -171,3 +171,31 @@ def test_the_model_error_reads_back_and_a_malformed_one_is_refused(robot, tmp_pa
     path.write_text(text.replace(old, new))
     with pytest.raises(InputError, match=message):
         read_identified_model(path)
+
+
+def test_rows_kept_back_measure_the_model_error_of_the_fit_written(robot, tmp_path, capsys):
+    """--holdout N: τ from the N kept-back rows, the fit written being the one to the rest; the
+    report prints it with its source; τ² is the kept-back rows' mean squared residual less the
+    stated σ² and their J Σ Jᵀ, recomputed from the --holdout-out table (predicted std² − s²σ²,
+    s the covariance scale of the fit written)."""
+    truth = cell_truth(robot)
+    poses = loaded_poses(robot, 48, seed=9)
+    noise = np.random.default_rng(4).normal(0, 0.05, (48, 3))
+    path, out = tmp_path / "m.csv", tmp_path / "identified.csv"
+    measurement_table(poses, truth.tracker_mm(poses) + noise, robot).to_csv(path, index=False)
+    assert identify_command.main(["--measurements", str(path), "--config",
+                                  weightless_config(tmp_path), "--out", str(out),
+                                  "--sigma-mm", "0.03", "--accept-residuals", "--holdout", "12",
+                                  "--holdout-out",
+                                  str(tmp_path / "held_out.csv")]) == 0
+    printed = capsys.readouterr().out
+    error = read_identified_model(out).model_error
+    assert error.source == "--holdout 12, spread evenly; 12 held-out measurements of new poses"
+    assert f"{error.std_mm:.5f} mm per coordinate, from --holdout 12" in printed
+    table = pd.read_csv(tmp_path / "held_out.csv")
+    sigma = 0.03  # --sigma-mm: isotropic, where the cell's tracker grows with the range
+    r2 = table[[f"residual_{a}_mm" for a in "xyz"]].to_numpy()**2
+    estimate = table[[f"predicted_std_{a}_mm" for a in "xyz"]].to_numpy()**2 - (
+        read_identified_model(out).covariance_scale * sigma)**2  # s of the fit written
+    by_hand = np.mean(r2) - sigma**2 - np.mean(estimate)
+    assert by_hand > 0 and error.std_mm == pytest.approx(math.sqrt(by_hand), rel=1e-9)
