@@ -199,3 +199,18 @@ def test_rows_kept_back_measure_the_model_error_of_the_fit_written(robot, tmp_pa
         read_identified_model(out).covariance_scale * sigma)**2  # s of the fit written
     by_hand = np.mean(r2) - sigma**2 - np.mean(estimate)
     assert by_hand > 0 and error.std_mm == pytest.approx(math.sqrt(by_hand), rel=1e-9)
+
+
+def test_rows_kept_back_whose_poses_were_fitted_record_no_model_error(robot, tmp_path, capsys):
+    """Each pose measured twice and every other row kept back: the fit saw every kept-back pose,
+    so no model error is recorded, and the report says why, with the fix."""
+    truth = cell_truth(robot)
+    poses = loaded_poses(robot, 24, seed=3)
+    table = measurement_table(poses, truth.tracker_mm(poses), robot)
+    path, out = tmp_path / "twice.csv", tmp_path / "identified.csv"
+    table.loc[table.index.repeat(2)].to_csv(path, index=False)
+    assert identify_command.main(["--measurements", str(path), "--config",
+                                  weightless_config(tmp_path), "--out", str(out), "--holdout",
+                                  "24"]) == 0
+    assert "no model error at a new pose recorded" in capsys.readouterr().out
+    assert read_identified_model(out).model_error is None

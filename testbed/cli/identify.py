@@ -200,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
              + report.merge_lines(model)
              + report.registration_lines(model)
              + report.holdout_lines(holdout, result, args.holdout_seed)
-             + report.cross_validation_lines(checked) + _model_error_lines(model))
+             + report.cross_validation_lines(checked)
+             + _model_error_lines(model, holdout is not None or checked is not None))
     print("\n".join(lines))
     written = [args.out] + [p for p in (args.holdout_out, registration_out) if p is not None]
     print("wrote " + " and ".join(str(p) for p in written))
@@ -226,11 +227,13 @@ def _with_model_error(model, holdout, checked, args, within=None):
     return model
 
 
-def _model_error_lines(model) -> list[str]:
+def _model_error_lines(model, checked: bool) -> list[str]:
     """What identified.csv records for predict's uncertainty beyond the covariance."""
     error = model.model_error
     if error is None:
-        return []
+        return ["no model error at a new pose recorded for predict: no held-out row holds a pose "
+                "its fit did not see (a pose's other targets were fitted); check by folds "
+                "(--folds K), which hold a pose's rows out together"] if checked else []
     return [f"model error at a new pose (held-out residuals beyond the tracker's sigma and the "
             f"estimate's error), recorded for predict: {error.std_mm:.5f} mm per coordinate, "
             f"from {error.source}"]
