@@ -22,6 +22,7 @@ COMMANDS = {
     "parameters": "list the parameters, the minimal identifiable set and what merges into what",
     "check": "check every pose of a plan against the work cell: collisions, line of sight, SMR angle",
     "export-program": "the plan as a robot program: a measuring tour checked in the cell, as KRL or CSV",
+    "compensate": "the controller angles that put the calibrated robot on target positions",
     "campaign": "the whole loop: plan, measure, identify, validate, render and report",
 }
 MODULES = {"campaign": "testbed.campaign.__main__"}  # the others: testbed.cli.<command>

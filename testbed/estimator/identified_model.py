@@ -267,6 +267,16 @@ class IdentifiedModel:
                                                           experiments.wrench, experiments.target)
         return positions, position_covariances(jacobian, covariance)
 
+    def model_in(self, frame: str | None = None) -> tuple[EstimatorModel, np.ndarray]:
+        """The estimator's model that predicts in ``frame`` and the mask of the parameters it
+        uses, shape (p,): what :meth:`predict_mm` evaluates, for a caller that needs more of it
+        (the joint Jacobian of :mod:`~testbed.estimator.compensation`).
+
+        Raises:
+            InputError: as :meth:`predict_mm`.
+        """
+        return self._model_in(frame)
+
     def _model_in(self, frame: str | None) -> tuple[EstimatorModel, np.ndarray]:
         """The model that predicts in ``frame`` (default the measurements') and the mask of the
         parameters it uses, shape (p,); refuses what cannot be predicted."""

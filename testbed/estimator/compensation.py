@@ -1,0 +1,218 @@
+"""Compensation: the joint angles that put the identified robot's target site on a given position.
+
+A robot program is written for the nominal model; the identified model says where the robot really
+puts its site, sagging under its weight and the load (:class:`IdentifiedModel`). For a target
+position t (of a target site, under a load, in the base or the tracker frame) the compensated
+command is a configuration q with p(X̂; q, w) = t near a seed q_s, p the identified model's
+prediction (deflection and weight included), X̂ the identified estimate. A position fixes 3 of a
+6-axis arm's 6 freedoms; the other 3 (the orientation) are left free, and the smallest joint change
+takes them. The seed is the nominal joint target where the user gives one (a taught pose), else
+the nominal model's own solution from the robot's ``home`` keyframe (:func:`nominal_ik`): the
+nominal program's configuration, which the compensation then changes by a fraction of a degree.
+
+Solved by damped Gauss–Newton steps from the seed on the model's joint Jacobian J = dp/dq (exact:
+the offsets' columns of :meth:`EstimatorModel.predict_with_jacobian` are the joints' own, springs
+and weight in them), each the least-norm joint change that the linearised model says reaches t,
+
+    Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ r,   r = t − p(X̂; q, w),
+
+so the first step is the smallest change to first order and the solution is the smallest to
+second order in the change (a fraction of a degree here). λ, shrinking with |r|, bounds the steps
+near a singularity and vanishes at the solution; a step that does not reduce |r| is retried
+shorter. All targets are solved together, one batched model evaluation per iteration. The model's
+joint box is kept: a joint at a bound that a step would push beyond is held there for that step
+while the others move (an active set); the controller's range, where the file states one, is
+checked on the result. A target is reached when |r| < :data:`TOLERANCE_MM`; every other is
+reported with why. Units: [mm], [rad] ([m] for a slide).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from testbed.errors import InputError
+from testbed.estimator.estimator_model import EstimatorModel
+from testbed.estimator.identified_model import IdentifiedModel
+from testbed.estimator.measurement_frame import MeasurementFrame
+from testbed.pose_set import PoseSet
+
+TOLERANCE_MM = 1e-6  # |achieved − target| of a reached target
+_AIM = 1e-3  # of the tolerance: where the iteration stops (rounding of positions is ~1e-12 mm)
+_MAX_STEP_RAD = 0.25  # a longer step is shortened: far seeds move in several linearised steps
+_ITERATIONS = 200
+# λ in [mm/rad], against singular values of J of ~1e3 mm/rad, times |r| [mm] up to 1: it bounds
+# the steps near a singularity and vanishes at the solution, where a fixed λ would slow the steps
+_DAMPING = 1.0
+_SMALLEST_SCALE = 1e-9  # of a step retried shorter and shorter: no step reduces |r| there
+_MM_PER_M = 1000.0
+
+
+@dataclass(frozen=True, eq=False)
+class JointSolution:
+    """Configurations solved for target positions, one per target.
+
+    Attributes:
+        q_rad: Shape (m, n), the model's joint values, [rad] ([m] for slides); the last iterate
+            where the target was not reached.
+        residual_mm: Shape (m, 3), achieved − target at ``q_rad``, [mm].
+        reached: Shape (m,), |residual| < :data:`TOLERANCE_MM` inside the joint limits.
+        reasons: Why each target not reached was not ("" for a reached one).
+        iterations: The Gauss–Newton iterations the slowest target took.
+    """
+
+    q_rad: np.ndarray
+    residual_mm: np.ndarray
+    reached: np.ndarray
+    reasons: tuple[str, ...]
+    iterations: int
+
+
+class JointModel:
+    """The identified model's target positions and their exact joint Jacobian dp/dq.
+
+    The model's parameters with every joint's zero offset added (those not identified held at 0):
+    an offset moves its joint as the command does, so its column of dp/dX is dp/dq_j. At the
+    estimate it is the identified robot (:meth:`positions`); at zero, the nominal, rigid robot
+    the program was written for (:meth:`nominal`).
+
+    Args:
+        identified: The identified model.
+        frame: ``"base"`` (the robot's parameters alone) or ``"tracker"`` (the identified
+            placement applied); as :meth:`IdentifiedModel.predict_mm`.
+    """
+
+    def __init__(self, identified: IdentifiedModel, frame: str):
+        model, keep = identified.model_in(frame)  # the same refusals as predict's
+        robot = identified.robot
+        used = list(model.parameters.names)
+        offsets = list(robot.parameters.named_sets["offsets"])
+        names = used + [name for name in offsets if name not in used]
+        self.model = EstimatorModel.nominal(names, robot, frame=model.frame or
+                                            MeasurementFrame.base(), weight=model.weight)
+        order = {name: i for i, name in enumerate(self.model.parameters.names)}
+        self.estimate = np.zeros(len(order))
+        self.estimate[[order[name] for name in used]] = identified.estimate[keep]
+        by_joint = {spec.index: order[spec.name] for spec in self.model.parameters.specs
+                    if spec.kind == "offset"}
+        self._joint_columns = np.array([by_joint[j] for j in range(robot.n_joints)])
+        # an offset of a slide is in [mm], its command in [m]
+        self._per_command = np.where(robot.prismatic, _MM_PER_M, 1.0)
+        self.robot = robot
+
+    def positions(self, experiments: PoseSet, values: np.ndarray | None = None) -> np.ndarray:
+        """Target positions at the experiments, shape (m, 3), [mm] (the estimate by default)."""
+        values = self.estimate if values is None else values
+        return self.model.predict_mm(values, experiments.q_rad, experiments.wrench,
+                                     experiments.target)
+
+    def with_jacobian(self, q_rad: np.ndarray, like: PoseSet, values: np.ndarray | None = None):
+        """Positions (m, 3) [mm] and dp/dq (m, 3, n) [mm/rad] ([mm/m]) at ``q_rad`` under the
+        loads and targets of ``like``."""
+        values = self.estimate if values is None else values
+        positions, jacobian = self.model.predict_with_jacobian(values, q_rad, like.wrench,
+                                                               like.target)
+        return positions, jacobian[..., self._joint_columns] * self._per_command
+
+    @functools.cached_property
+    def nominal_values(self) -> np.ndarray:
+        """X = 0: the nominal geometry, rigid joints, the frame at its nominal placement."""
+        return np.zeros_like(self.estimate)
+
+    def nominal(self, experiments: PoseSet) -> np.ndarray:
+        """Where the nominal model puts the target site at the experiments, (m, 3), [mm]."""
+        return self.positions(experiments, self.nominal_values)
+
+
+def compensate(joints: JointModel, targets_mm: np.ndarray, seeds: PoseSet) -> JointSolution:
+    """The configurations nearest to the seeds that put the identified robot on the targets.
+
+    Args:
+        joints: The identified model in the targets' frame.
+        targets_mm: Shape (m, 3), the target positions, [mm].
+        seeds: Shape (m,) experiments: the seed configurations, with each target's load and site.
+    """
+    return _solve(joints, joints.estimate, targets_mm, seeds, "the identified model")
+
+
+def nominal_ik(joints: JointModel, targets_mm: np.ndarray, seeds: PoseSet) -> JointSolution:
+    """The nominal model's configurations nearest to the seeds that reach the targets."""
+    return _solve(joints, joints.nominal_values, targets_mm, seeds, "the nominal model")
+
+
+def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds: PoseSet,
+           what: str) -> JointSolution:
+    """Damped least-norm Gauss–Newton from the seeds, every target at once (the module's steps).
+
+    A step that does not reduce |r| is retried a quarter as long; a target stops when |r| is a
+    thousandth of the tolerance, or when no step, however short, reduces it.
+    """
+    robot = joints.robot
+    targets_mm = np.asarray(targets_mm, dtype=float)
+    if targets_mm.shape != (len(seeds), 3):
+        raise InputError(f"{len(seeds)} seeds need {len(seeds)} targets of 3 coordinates, got "
+                         f"shape {targets_mm.shape}")
+    lower, upper = robot.lower_rad, robot.upper_rad
+    seed = np.clip(seeds.q_rad, lower, upper)
+    q = seed.copy()
+    positions, jacobian = joints.with_jacobian(q, seeds, values)
+    error = np.linalg.norm(targets_mm - positions, axis=1)
+    scale = np.ones(len(q))
+    active = np.ones(len(q), dtype=bool)
+    iterations = 0
+    for iterations in range(1, _ITERATIONS + 1):  # noqa: B007 - the count is reported
+        rows = np.flatnonzero(active)
+        step = scale[rows, None] * _bounded_step(
+            jacobian[rows], targets_mm[rows] - positions[rows],
+            _DAMPING * np.minimum(1.0, error[rows]), q[rows] <= lower, q[rows] >= upper)
+        trial = np.clip(q[rows] + step, lower, upper)
+        new_positions, new_jacobian = joints.with_jacobian(trial, seeds.rows(rows), values)
+        new_error = np.linalg.norm(targets_mm[rows] - new_positions, axis=1)
+        better = new_error < error[rows]
+        taken = rows[better]
+        q[taken], positions[taken], jacobian[taken] = (trial[better], new_positions[better],
+                                                       new_jacobian[better])
+        error[taken] = new_error[better]
+        scale[rows] = np.where(better, np.minimum(1.0, 4 * scale[rows]), scale[rows] / 4)
+        finished = (better & (new_error < _AIM * TOLERANCE_MM)) | (scale[rows] < _SMALLEST_SCALE)
+        active[rows[finished]] = False
+        if not active.any():
+            break
+    reached = error < TOLERANCE_MM
+    reasons = [""] * len(q)
+    for row in np.flatnonzero(~reached):
+        reasons[row] = (f"{what} does not reach the target to {TOLERANCE_MM:g} mm from its seed "
+                        f"(closest {error[row]:.3g} mm after {iterations} iterations): outside "
+                        f"the workspace, beyond a joint limit on the way, or at a singularity; "
+                        f"give seed joint columns near the pose meant")
+    outside = ~robot.within_controller_range(q)
+    for row in np.flatnonzero(outside & reached):
+        reasons[row] = robot.controller_range_violation(q[row:row + 1])[1]
+    return JointSolution(q, positions - targets_mm, reached & ~outside, tuple(reasons),
+                         iterations)
+
+
+def _bounded_step(jacobian, residual, damping, at_lower, at_upper) -> np.ndarray:
+    """:func:`_step` with the joints at a bound that it would push beyond held there (their
+    columns zero), shape (m, n); ``at_lower``/``at_upper`` (m, n)."""
+    step = _step(jacobian, residual, damping)
+    free = ~((at_lower & (step < 0)) | (at_upper & (step > 0)))
+    if free.all():
+        return step
+    return _step(jacobian * free[:, None, :], residual, damping)
+
+
+def _step(jacobian: np.ndarray, residual: np.ndarray, damping: np.ndarray) -> np.ndarray:
+    """Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ r of each row, shortened to :data:`_MAX_STEP_RAD`.
+
+    Args:
+        jacobian: J, shape (m, 3, n), the held joints' columns zero.
+        residual: r = target − position, shape (m, 3), [mm].
+        damping: λ, shape (m,), [mm/rad].
+    """
+    gram = jacobian @ np.swapaxes(jacobian, 1, 2) + damping[:, None, None] ** 2 * np.eye(3)
+    step = np.einsum("mji,mj->mi", jacobian, np.linalg.solve(gram, residual[..., None])[..., 0])
+    norm = np.linalg.norm(step, axis=1, keepdims=True)
+    return step * np.minimum(1.0, _MAX_STEP_RAD / np.maximum(norm, 1e-300))

@@ -1,0 +1,211 @@
+"""compensate: the controller angles that put the calibrated robot on targets, against the truth.
+
+References: finite differences of the identified model's prediction (the joint Jacobian); the
+estimator's plain chain (the nominal positions of joint targets); MuJoCo's weighed, compliant truth
+read by its misplaced tracker, noise-free (where the compensated and the nominal commands really
+put the SMR); the distribution of the RMS error that the identified covariance Σ implies (a
+weighted sum of χ²₁, drawn); the commands' exit statuses and messages.
+
+The truth's error at compensated commands q_i is, to first order, e_i = J_i (X − X̂) with J_i =
+dp/dX at q_i: one parameter error shared by every target, so the RMS over N targets is not a χ²
+of 3N degrees of freedom. With X − X̂ ~ N(0, Σ), RMS² = zᵀ Σ^½ M Σ^½ z / N, M = Σ_i J_iᵀ J_i and
+z standard normal: Σ_k μ_k z_k², μ the eigenvalues of Σ^½ M Σ^½ / N, whose mean is the mean of
+trace(J_i Σ J_iᵀ) over the targets (the std columns the command writes).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from kr270 import on_kr270
+
+from testbed.__main__ import main as run_testbed
+from testbed.estimator.compensation import JointModel, compensate, nominal_ik
+from testbed.estimator.identification import identify
+from testbed.estimator.identified_model import IdentifiedModel
+from testbed.estimator.identified_model_file import read_identified_model, write_identified_model
+from testbed.estimator.serial_chain import SerialChain
+from testbed.pose_set import POSITION_COLUMNS, PoseSet
+from testbed.robot.robot_model import ASSETS_DIR
+from testbed.robot.wrench import Wrench
+from testbed.truth.laser_tracker import LaserTracker
+from testbed.truth.simulated_robot import SimulatedRobot
+from testbed.truth.true_robot import TrueRobot
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "results" / "example-cell"
+TARGETS = 1000
+PLAN_POSES = 40
+MARGIN_RAD = np.deg2rad(10.0)  # joint targets this far inside the limits: the commands stay inside
+TAIL = 0.005  # each side of the RMS interval
+
+
+def _poses(robot, n: int, rng, margin: float = 0.0, max_force_N: float = 2650.0) -> PoseSet:
+    """n configurations uniform in the joint box shrunk by ``margin``, each pulled down by a
+    vertical force up to ``max_force_N`` (no torque on the vertical first axis)."""
+    q = rng.uniform(robot.lower_rad + margin, robot.upper_rad - margin, (n, robot.n_joints))
+    return PoseSet(q, Wrench.vertical(-rng.uniform(0.0, max_force_N, n)))
+
+
+def _run(capsys, *argv) -> tuple[int, str]:
+    status = run_testbed(["compensate", *map(str, argv)])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return status, err
+
+
+def test_the_joint_jacobian_is_the_finite_difference_of_the_identified_prediction(robot):
+    """The weighed cell model, loaded poses, both frames: dp/dq to 1e-9 relative."""
+    identified = read_identified_model(EXAMPLE / "identified.csv")
+    poses = _poses(robot, 6, np.random.default_rng(4))
+    step = 1e-6
+    for frame in ("tracker", "base"):
+        joints = JointModel(identified, frame)
+        positions, jacobian = joints.with_jacobian(poses.q_rad, poses)
+        np.testing.assert_array_equal(positions, identified.predict_mm(poses, frame))
+        columns = []
+        for j in range(robot.n_joints):
+            shift = step * np.eye(robot.n_joints)[j]
+            up, down = (identified.predict_mm(PoseSet(poses.q_rad + s, poses.wrench), frame)
+                        for s in (shift, -shift))
+            columns.append((up - down) / (2 * step))
+        np.testing.assert_allclose(jacobian, np.stack(columns, axis=-1), rtol=0,
+                                   atol=1e-9 * np.abs(jacobian).max())
+
+
+@pytest.fixture(scope="module", params=["cell", "combined"])
+def calibrated(request, tmp_path_factory, robot):
+    """A truth of the scenario drawn, measured at a random loaded plan with the tracker's noise,
+    identified and written as identified.csv: the cell (gravity and the compensator, 22
+    parameters, the tracker's frame, its range-dependent noise) and combined (14 parameters, the
+    base frame, weightless)."""
+    scenario = on_kr270(request.param)
+    rng = np.random.default_rng(2026)
+    truth = TrueRobot.draw(rng, scenario.truth, robot, scenario.tracker)
+    simulated = SimulatedRobot.with_cell_loads(truth, robot)
+    tracker = LaserTracker.for_scenario(scenario, truth.tracker)
+    plan = _poses(robot, PLAN_POSES, rng)
+    result = identify(tracker.measure(simulated, plan, rng), scenario)
+    path = tmp_path_factory.mktemp("compensation") / "identified.csv"
+    write_identified_model(path, IdentifiedModel.of(result, scenario, plan))
+    return path, simulated, tracker
+
+
+def test_the_true_robot_lands_within_the_identified_covariance_and_far_closer_than_nominal(
+        calibrated, robot, tmp_path, capsys):
+    identified_csv, simulated, tracker = calibrated
+    identified = read_identified_model(identified_csv)
+    rng = np.random.default_rng(7)
+    nominal = _poses(robot, TARGETS, rng, MARGIN_RAD, max_force_N=1000.0)
+    targets_csv, commands_csv = tmp_path / "targets.csv", tmp_path / "commands.csv"
+    nominal.to_frame(robot).to_csv(targets_csv, index=False)
+    status, _ = _run(capsys, "--identified", identified_csv, "--targets", targets_csv,
+                     "--out", commands_csv)
+    assert status == 0
+    commands = pd.read_csv(commands_csv)
+    assert (commands["reachable"] == "yes").all()
+    assert np.abs(commands[["residual_x_mm", "residual_y_mm", "residual_z_mm"]]).max().max() < 1e-6
+
+    # the targets: where the nominal chain puts the SMR, in the model's frame at its nominal place
+    targets = commands[list(POSITION_COLUMNS)].to_numpy()
+    chain = SerialChain.from_robot(robot)
+    np.testing.assert_allclose(targets, identified.frame.from_base(chain.position(nominal.q_rad)),
+                               rtol=0, atol=1e-9)
+    q = robot.from_controller(robot.from_table_units(commands[list(robot.joint_columns)].to_numpy()))
+    driven = PoseSet(q, nominal.wrench)
+    assert np.max(np.abs(robot.to_table_units(q - nominal.q_rad))) < 20.0  # deg: a correction
+
+    def lands(experiments: PoseSet) -> np.ndarray:  # the truth's SMR as its tracker reads it
+        return tracker.in_own_frame(simulated.smr_positions_mm(experiments))
+
+    rms = np.sqrt(np.mean(np.sum((lands(driven) - targets) ** 2, axis=1)))
+    rms_nominal = np.sqrt(np.mean(np.sum((lands(nominal) - targets) ** 2, axis=1)))
+
+    _, jacobian = identified.model.predict_with_jacobian(identified.estimate, q, nominal.wrench)
+    covariance = identified.covariance_matrix
+    lam, vectors = np.linalg.eigh(covariance)
+    root = vectors * np.sqrt(np.clip(lam, 0, None)) @ vectors.T
+    information = np.einsum("nip,niq->pq", jacobian, jacobian) / TARGETS
+    weights = np.clip(np.linalg.eigvalsh(root @ information @ root), 0, None)
+    predicted = np.sqrt(weights.sum())
+    written = commands[["std_x_mm", "std_y_mm", "std_z_mm"]].to_numpy()
+    assert np.sqrt(np.mean(np.sum(written**2, axis=1))) == pytest.approx(predicted, rel=1e-9)
+    draws = np.sqrt(np.random.default_rng(1).standard_normal((200_000, weights.size)) ** 2 @ weights)
+    low, high = np.quantile(draws, [TAIL, 1 - TAIL])
+    print(f"\ncompensated RMS {rms:.4g} mm, predicted {predicted:.4g} mm, 99 % interval "
+          f"[{low:.4g}, {high:.4g}] mm; nominal RMS {rms_nominal:.4g} mm, "
+          f"{rms_nominal / rms:.0f} times farther")
+    assert low < rms < high
+    assert rms_nominal > 50 * rms
+
+    # the same targets as positions, the joint targets as seed columns: the same commands
+    positions = nominal.to_frame(robot)
+    for column in POSITION_COLUMNS:
+        positions[column] = commands[column]
+    positions["frame"] = identified.frame_name
+    positions.to_csv(targets_csv, index=False)
+    assert _run(capsys, "--identified", identified_csv, "--targets", targets_csv,
+                "--out", commands_csv)[0] == 0
+    again = pd.read_csv(commands_csv)
+    np.testing.assert_allclose(again[list(robot.joint_columns)], commands[list(robot.joint_columns)],
+                               rtol=0, atol=1e-9)
+
+
+def _targets(path: Path, table: dict) -> Path:
+    pd.DataFrame(table).to_csv(path, index=False)
+    return path
+
+
+def test_a_target_out_of_reach_is_listed_with_its_reason_and_the_command_exits_1(
+        robot, tmp_path, capsys):
+    identified = EXAMPLE / "identified.csv"
+    model = read_identified_model(identified)
+    home = PoseSet.unloaded(robot.keyframes["home"][None, :])
+    near = JointModel(model, "tracker").nominal(home)[0]
+    targets = _targets(tmp_path / "targets.csv", {"x_mm": [near[0] + 20, near[0] + 9000.0],
+                                                  "y_mm": [near[1]] * 2, "z_mm": [near[2]] * 2})
+    out = tmp_path / "commands.csv"
+    status, err = _run(capsys, "--identified", identified, "--targets", targets, "--out", out)
+    assert status == 1
+    assert "1 of 2 targets cannot be reached" in err and "row 2" in err
+    commands = pd.read_csv(out, keep_default_na=False)
+    assert commands["reachable"].tolist() == ["yes", "no"]
+    assert commands.loc[1, "q1_deg"] == "" and "does not reach the target" in commands.loc[1, "reason"]
+    joints, target = JointModel(model, "tracker"), np.array([near + [20, 0, 0]])
+    seed = nominal_ik(joints, target, home)  # the command's seed without seed columns
+    solved = compensate(joints, target, PoseSet.unloaded(seed.q_rad))
+    np.testing.assert_allclose(float(commands.loc[0, "q1_deg"]),
+                               np.rad2deg(robot.to_controller(solved.q_rad)[0, 0]), atol=1e-9)
+
+
+@pytest.mark.parametrize("columns, message", [
+    ({"x": [1.0], "y_mm": [0.0], "z_mm": [0.0]}, "column 'x' has no unit; write 'x_mm'"),
+    ({"x_mm": [1.0], "y_mm": [0.0], "z_mm": [0.0], "speed": [1.0]}, "unknown column(s) 'speed'"),
+    ({"x_mm": [1.0], "y_mm": [0.0]}, "missing z_mm: add them"),
+    ({"fz_N": [-10.0]}, "no targets: give target positions"),
+])
+def test_malformed_targets_are_refused_with_the_fix_and_status_2(columns, message, tmp_path,
+                                                                   capsys):
+    targets = _targets(tmp_path / "targets.csv", columns)
+    out = tmp_path / "commands.csv"
+    status, err = _run(capsys, "--identified", EXAMPLE / "identified.csv", "--targets", targets,
+                       "--out", out)
+    assert status == 2 and message in err, err
+    assert not out.exists()
+
+
+def test_an_identified_model_of_another_robot_or_a_changed_file_is_refused(tmp_path, capsys):
+    targets = _targets(tmp_path / "targets.csv", {"x_mm": [1.0], "y_mm": [0.0], "z_mm": [0.0]})
+    out = tmp_path / "commands.csv"
+    fanuc = ASSETS_DIR / "fanuc_r2000ic_165f" / "r2000ic_165f.xml"
+    status, err = _run(capsys, "--identified", EXAMPLE / "identified.csv", "--targets", targets,
+                       "--robot", fanuc, "--out", out)
+    assert status == 2 and "was identified on another robot" in err and "drop --robot" in err
+    edited = tmp_path / "identified.csv"
+    text = (EXAMPLE / "identified.csv").read_text()
+    edited.write_text(text.replace("setting,robot_sha256,3", "setting,robot_sha256,4"))
+    status, err = _run(capsys, "--identified", edited, "--targets", targets, "--out", out)
+    assert status == 2 and "changed after the identification" in err and "identify again" in err
+    assert not out.exists()
