@@ -209,3 +209,69 @@ def test_an_identified_model_of_another_robot_or_a_changed_file_is_refused(tmp_p
     status, err = _run(capsys, "--identified", edited, "--targets", targets, "--out", out)
     assert status == 2 and "changed after the identification" in err and "identify again" in err
     assert not out.exists()
+
+
+FANUC = ASSETS_DIR / "fanuc_r2000ic_165f" / "r2000ic_165f.xml"
+
+
+def _identified_on(robot, scenario_name: str, folder: Path, loaded: bool = True) -> Path:
+    """identified.csv of a truth of the scenario drawn on the robot, measured at 40 random
+    poses (vertically loaded up to the rating unless not ``loaded``) with the tracker's noise."""
+    from testbed.resolution import resolve
+
+    scenario = resolve(scenario_name, robot)
+    rng = np.random.default_rng(11)
+    truth = TrueRobot.draw(rng, scenario.truth, robot, scenario.tracker)
+    simulated = SimulatedRobot.with_cell_loads(truth, robot)
+    force = rng.uniform(0.0, robot.rated_force_N if loaded else 0.0, PLAN_POSES)
+    plan = PoseSet(robot.random_configurations(rng, PLAN_POSES), Wrench.vertical(-force))
+    tracker = LaserTracker.for_scenario(scenario, truth.tracker)
+    result = identify(tracker.measure(simulated, plan, rng), scenario)
+    path = folder / f"identified_{scenario_name}.csv"
+    write_identified_model(path, IdentifiedModel.of(result, scenario, plan))
+    return path
+
+
+def test_the_commands_are_controller_angles_within_the_controllers_range(tmp_path, capsys):
+    """The FANUC's J3 is θ3 − θ2 on its controller, range [-132°, 180°]: a target the nominal
+    robot reaches at J3 = -140° from a seed at J3 = -132° is reached with J3 held at its limit,
+    and the commands written are the controller's angles of the identified model's solution."""
+    from testbed.robot.robot_model import load_robot
+
+    fanuc = load_robot(FANUC)
+    identified_csv = _identified_on(fanuc, "combined", tmp_path)
+    identified = read_identified_model(identified_csv)
+    beyond = fanuc.from_controller(np.deg2rad([[20.0, 70.0, -140.0, 10.0, 40.0, 0.0]]))
+    assert np.all((beyond >= fanuc.lower_rad) & (beyond <= fanuc.upper_rad))  # in the box …
+    assert not fanuc.within_controller_range(beyond)[0]  # … outside the controller's range
+    target = JointModel(identified, "base").nominal(PoseSet.unloaded(beyond))[0]
+    table = {"q1_deg": [20.0], "q2_deg": [70.0], "q3_deg": [-132.0], "q4_deg": [10.0],
+             "q5_deg": [40.0], "q6_deg": [0.0], "x_mm": [target[0]], "y_mm": [target[1]],
+             "z_mm": [target[2]]}
+    out = tmp_path / "commands.csv"
+    status, _ = _run(capsys, "--identified", identified_csv, "--targets",
+                     _targets(tmp_path / "targets.csv", table), "--robot", FANUC, "--out", out)
+    assert status == 0
+    commands = pd.read_csv(out)
+    controller = commands[list(fanuc.joint_columns)].to_numpy()
+    assert -132.0 - 1e-9 <= controller[0, 2] < -131.9  # held at the controller's limit
+    q = fanuc.from_controller(fanuc.from_table_units(controller))
+    assert not np.allclose(fanuc.to_table_units(q)[0, 2], controller[0, 2])  # the coupling
+    reached = identified.predict_mm(PoseSet.unloaded(q), "base")
+    assert np.linalg.norm(reached - target) < 1e-6
+
+
+def test_loaded_targets_of_a_rigid_model_and_a_tracker_frame_it_has_not_are_refused(
+        robot, tmp_path, capsys):
+    identified_csv = _identified_on(robot, "geometric", tmp_path, loaded=False)
+    home = np.rad2deg(robot.keyframes["home"])
+    joints = {column: [value] for column, value in zip(robot.joint_columns, home, strict=True)}
+    out = tmp_path / "commands.csv"
+    loaded = _targets(tmp_path / "loaded.csv", {**joints, "fz_N": [-500.0]})
+    status, err = _run(capsys, "--identified", identified_csv, "--targets", loaded, "--out", out)
+    assert status == 2 and "no joint compliance" in err and "drop the load columns" in err
+    status, err = _run(capsys, "--identified", identified_csv, "--targets",
+                       _targets(tmp_path / "joints.csv", joints), "--frame", "tracker",
+                       "--out", out)
+    assert status == 2 and "no tracker frame" in err
+    assert not out.exists()

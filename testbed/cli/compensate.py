@@ -92,6 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     table, positions, seeded = _read_targets(args.targets, robot, args.allow_extra_columns)
     frame = _frame(table, args.frame, model.frame_name, args.targets)
     joints = JointModel(model, frame)  # refuses a tracker frame the model has not
+    model.covariance_matrix  # noqa: B018 - refuses a model without correlations before any work
     seeds = _seeds(table, robot, seeded, args.targets)
     if seeds.is_loaded and not model.parameters.mask("compliance").any():
         raise InputError(f"{args.targets}: the targets are loaded, but {args.identified} has no "

@@ -19,11 +19,12 @@ and weight in them), each the least-norm joint change that the linearised model 
 so the first step is the smallest change to first order and the solution is the smallest to
 second order in the change (a fraction of a degree here). λ, shrinking with |r|, bounds the steps
 near a singularity and vanishes at the solution; a step that does not reduce |r| is retried
-shorter. All targets are solved together, one batched model evaluation per iteration. The model's
-joint box is kept: a joint at a bound that a step would push beyond is held there for that step
-while the others move (an active set); the controller's range, where the file states one, is
-checked on the result. A target is reached when |r| < :data:`TOLERANCE_MM`; every other is
-reported with why. Units: [mm], [rad] ([m] for a slide).
+shorter. All targets are solved together, one batched model evaluation per iteration. The joint
+limits are kept as the model file states them, the model's box and the controller's range (linear
+in the model's angles, :class:`~testbed.robot.controller_angles.ControllerAngles`): a limit a step
+would push beyond from its bound is held (the step projected on its null space) while the other
+joints move, and a step is cut where it meets another limit (an active set). A target is reached
+when |r| < :data:`TOLERANCE_MM`; every other is reported with why. Units: [mm], [rad] ([m] for a slide).
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ _ITERATIONS = 200
 # λ in [mm/rad], against singular values of J of ~1e3 mm/rad, times |r| [mm] up to 1: it bounds
 # the steps near a singularity and vanishes at the solution, where a fixed λ would slow the steps
 _DAMPING = 1.0
+_ON_BOUND_RAD = 1e-9  # a joint this near its limit is on it ([m] for a slide)
 _SMALLEST_SCALE = 1e-9  # of a step retried shorter and shorter: no step reduces |r| there
 _MM_PER_M = 1000.0
 
@@ -155,6 +157,7 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
         raise InputError(f"{len(seeds)} seeds need {len(seeds)} targets of 3 coordinates, got "
                          f"shape {targets_mm.shape}")
     lower, upper = robot.lower_rad, robot.upper_rad
+    limits = _Limits(robot)
     seed = np.clip(seeds.q_rad, lower, upper)
     q = seed.copy()
     positions, jacobian = joints.with_jacobian(q, seeds, values)
@@ -164,10 +167,9 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
     iterations = 0
     for iterations in range(1, _ITERATIONS + 1):  # noqa: B007 - the count is reported
         rows = np.flatnonzero(active)
-        step = scale[rows, None] * _bounded_step(
-            jacobian[rows], targets_mm[rows] - positions[rows],
-            _DAMPING * np.minimum(1.0, error[rows]), q[rows] <= lower, q[rows] >= upper)
-        trial = np.clip(q[rows] + step, lower, upper)
+        step = limits.feasible_step(q[rows], jacobian[rows], targets_mm[rows] - positions[rows],
+                                    _DAMPING * np.minimum(1.0, error[rows]), scale[rows])
+        trial = np.clip(q[rows] + step, lower, upper)  # the box to the last bit
         new_positions, new_jacobian = joints.with_jacobian(trial, seeds.rows(rows), values)
         new_error = np.linalg.norm(targets_mm[rows] - new_positions, axis=1)
         better = new_error < error[rows]
@@ -194,14 +196,43 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
                          iterations)
 
 
-def _bounded_step(jacobian, residual, damping, at_lower, at_upper) -> np.ndarray:
-    """:func:`_step` with the joints at a bound that it would push beyond held there (their
-    columns zero), shape (m, n); ``at_lower``/``at_upper`` (m, n)."""
-    step = _step(jacobian, residual, damping)
-    free = ~((at_lower & (step < 0)) | (at_upper & (step > 0)))
-    if free.all():
-        return step
-    return _step(jacobian * free[:, None, :], residual, damping)
+class _Limits:
+    """The joint limits as linear constraints A q ≤ b on the model's values: the model's box and,
+    where the file states one, the controller's range (:class:`ControllerAngles`), shape (k, n)."""
+
+    def __init__(self, robot):
+        n = robot.n_joints
+        rows, bounds = [np.eye(n), -np.eye(n)], [robot.upper_rad, -robot.lower_rad]
+        controller = robot.controller
+        if controller is not None and controller.has_range:
+            rows.append(controller.limit_gradient())
+            # limit_values(q) = A_c q - b_c: its value at q = 0 is -b_c
+            bounds.append(-controller.limit_values(np.zeros(n)))
+        self.matrix, self.bounds = np.concatenate(rows), np.concatenate(bounds)
+
+    def feasible_step(self, q, jacobian, residual, damping, scale) -> np.ndarray:
+        """The least-norm step of :func:`_step` (times ``scale``, (m,)) that keeps A q ≤ b, shape
+        (m, n): the limits a step would push beyond from their bound are held (the step
+        projected on their null space, a few rounds until none is pushed), and the step is cut
+        where it meets another."""
+        slack = self.bounds - q @ self.matrix.T  # (m, k), ≥ 0 inside
+        on_bound = slack < _ON_BOUND_RAD
+        held = np.zeros_like(on_bound)
+        step = _step(jacobian, residual, damping)
+        for _ in range(q.shape[1]):
+            pushed = on_bound & ~held & (step @ self.matrix.T > 0)
+            if not pushed.any():
+                break
+            held |= pushed
+            normals = self.matrix[None] * held[..., None]  # (m, k, n), the held rows
+            inverse = np.linalg.pinv(normals @ np.swapaxes(normals, 1, 2))
+            projector = np.eye(q.shape[1]) - np.swapaxes(normals, 1, 2) @ inverse @ normals
+            step = _step(jacobian @ projector, residual, damping)
+        step = step * scale[:, None]
+        rate = step @ self.matrix.T
+        meets = ~held & (rate > 0)
+        fraction = np.where(meets, np.clip(slack, 0, None) / np.where(meets, rate, 1.0), np.inf)
+        return step * np.minimum(1.0, fraction.min(axis=1))[:, None]
 
 
 def _step(jacobian: np.ndarray, residual: np.ndarray, damping: np.ndarray) -> np.ndarray:
