@@ -23,7 +23,7 @@ import pytest
 from kr270 import on_kr270
 
 from testbed.__main__ import main as run_testbed
-from testbed.estimator.compensation import JointModel, compensate, nominal_ik
+from testbed.estimator.compensation import JointModel, compensate, nominal_from_home
 from testbed.estimator.identification import identify
 from testbed.estimator.identified_model import IdentifiedModel
 from testbed.estimator.identified_model_file import read_identified_model, write_identified_model
@@ -158,24 +158,29 @@ def _targets(path: Path, table: dict) -> Path:
     return path
 
 
-def test_a_target_out_of_reach_is_listed_with_its_reason_and_the_command_exits_1(
+def test_targets_out_of_reach_are_listed_with_their_reason_and_the_command_exits_1(
         robot, tmp_path, capsys):
+    """Base-frame targets: one 20 mm from the site at home, one beyond the reach, one under the
+    base (inside the reach, but no configuration within the limits puts the SMR there)."""
     identified = EXAMPLE / "identified.csv"
     model = read_identified_model(identified)
     home = PoseSet.unloaded(robot.keyframes["home"][None, :])
-    near = JointModel(model, "tracker").nominal(home)[0]
-    targets = _targets(tmp_path / "targets.csv", {"x_mm": [near[0] + 20, near[0] + 9000.0],
-                                                  "y_mm": [near[1]] * 2, "z_mm": [near[2]] * 2})
+    near = JointModel(model, "base").nominal(home)[0] + [20.0, 0.0, 0.0]
+    targets = _targets(tmp_path / "targets.csv", {
+        "x_mm": [near[0], 9000.0, 0.0], "y_mm": [near[1], 0.0, 0.0],
+        "z_mm": [near[2], 0.0, -1200.0], "frame": ["base"] * 3})
     out = tmp_path / "commands.csv"
     status, err = _run(capsys, "--identified", identified, "--targets", targets, "--out", out)
     assert status == 1
-    assert "1 of 2 targets cannot be reached" in err and "row 2" in err
+    assert "2 of 3 targets cannot be reached" in err and "row 2" in err and "row 3" in err
     commands = pd.read_csv(out, keep_default_na=False)
-    assert commands["reachable"].tolist() == ["yes", "no"]
-    assert commands.loc[1, "q1_deg"] == "" and "does not reach the target" in commands.loc[1, "reason"]
-    joints, target = JointModel(model, "tracker"), np.array([near + [20, 0, 0]])
-    seed = nominal_ik(joints, target, home)  # the command's seed without seed columns
-    solved = compensate(joints, target, PoseSet.unloaded(seed.q_rad))
+    assert commands["reachable"].tolist() == ["yes", "no", "no"]
+    assert (commands.loc[1:, "q1_deg"] == "").all()
+    assert "beyond the robot's reach" in commands.loc[1, "reason"]
+    assert "does not reach the target to 1e-06 mm" in commands.loc[2, "reason"]
+    joints = JointModel(model, "base")
+    seed = nominal_from_home(joints, near[None, :], home)  # the seed without seed columns
+    solved = compensate(joints, near[None, :], PoseSet.unloaded(seed.q_rad))
     np.testing.assert_allclose(float(commands.loc[0, "q1_deg"]),
                                np.rad2deg(robot.to_controller(solved.q_rad)[0, 0]), atol=1e-9)
 

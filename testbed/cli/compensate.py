@@ -11,7 +11,8 @@ The targets, one per row, are either
   default the model's own frame), optionally with the robot's joint columns ``q1_deg … qn_deg``
   (controller angles) as the seed: the configuration to start from (a taught pose, the branch
   meant). Without them the seed is the nominal model's solution from the ``home`` keyframe: the
-  least-norm Gauss–Newton path from ``home``, on the branch nearest to it;
+  least-norm Gauss–Newton path from ``home`` (or, for a target it does not reach, from ``home``
+  turned about the first axis towards the target);
 - or nominal joint targets, the joint columns alone: the target is where the nominal model (the
   robot file's geometry, rigid, the frame at its nominal placement) puts the site there, and the
   joint target is the seed.
@@ -80,10 +81,8 @@ def main(argv: list[str] | None = None) -> int:
     import numpy as np
 
     from testbed.atomic import write_csv
-    from testbed.estimator.compensation import TOLERANCE_MM, JointModel, compensate, nominal_ik
+    from testbed.estimator.compensation import TOLERANCE_MM, JointModel
     from testbed.estimator.identified_model_file import read_identified_model
-    from testbed.estimator.position_uncertainty import PROBABILITY, axis_std_mm, radial_bound_mm
-    from testbed.pose_set import FRAME_COLUMN, LOAD_COLUMNS, POSITION_COLUMNS, PoseSet
 
     check_outputs({"--out": args.out}, {"--identified": args.identified, "--targets": args.targets})
     model = read_identified_model(args.identified)
@@ -99,39 +98,10 @@ def main(argv: list[str] | None = None) -> int:
                          f"joint compliance to deflect the robot with: drop the load columns, or "
                          f"identify a loaded scenario (elastostatic, combined, cell)")
 
-    if positions is None:
-        targets_mm = joints.nominal(seeds)
-        ok, reasons = np.ones(len(seeds), dtype=bool), [""] * len(seeds)
-    else:
-        targets_mm = positions
-        ok, reasons = np.ones(len(seeds), dtype=bool), [""] * len(seeds)
-        if not seeded:
-            start = nominal_ik(joints, targets_mm, seeds)
-            ok, reasons = start.reached.copy(), list(start.reasons)
-            seeds = PoseSet(start.q_rad, seeds.wrench, seeds.target)
-    solution = compensate(joints, targets_mm, seeds)
-    reached = ok & solution.reached
-    reasons = [first or second for first, second in zip(reasons, solution.reasons, strict=True)]
-
-    out = PoseSet(solution.q_rad, seeds.wrench, seeds.target).to_frame(robot)
-    out.loc[~reached, list(robot.joint_columns)] = np.nan
-    out = out[[c for c in out.columns if c in robot.joint_columns or c in LOAD_COLUMNS]]
-    out["target"] = [robot.targets[t] for t in seeds.targets_measured]
-    for column, values in zip(POSITION_COLUMNS, targets_mm.T, strict=True):
-        out[column] = values
-    out[FRAME_COLUMN] = frame
-    for column, values in zip(_RESIDUAL_COLUMNS, solution.residual_mm.T, strict=True):
-        out[column] = values
-    std, radius = np.full((len(out), 3), np.nan), np.full(len(out), np.nan)
-    if reached.any():
-        commanded = PoseSet(solution.q_rad, seeds.wrench, seeds.target).rows(reached)
-        _, covariances = model.predict_with_covariance(commanded, frame)
-        std[reached], radius[reached] = axis_std_mm(covariances), radial_bound_mm(covariances,
-                                                                                  PROBABILITY)
-    for column, values in zip(_STD_COLUMNS, std.T, strict=True):
-        out[column] = values
-    out[_RADIUS_COLUMN] = radius
-    out["reachable"] = np.where(reached, "yes", "no")
+    targets_mm = joints.nominal(seeds) if positions is None else positions
+    commanded, reached, residual_mm, reasons, iterations = _solve(
+        joints, targets_mm, seeds, start_from_home=positions is not None and not seeded)
+    out = _commands_table(model, commanded, reached, targets_mm, residual_mm, frame)
     out["reason"] = reasons
     write_csv(args.out, out)
 
@@ -140,9 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     seed = ("the joint targets" if positions is None else "the seed columns" if seeded
             else "the nominal model's solution from home")
     weight = "weightless" if model.weight is None else "with the arm's weight as fitted"
+    radius = out[_RADIUS_COLUMN].to_numpy()[reached]
     print(f"compensated {reached.sum()} of {len(out)} {kind} in {where} to {TOLERANCE_MM:g} mm "
-          f"({weight}; seeds: {seed}; {solution.iterations} Gauss–Newton iterations)"
-          + (f", median 95 % radius {np.median(radius[reached]):.4g} mm" if reached.any() else "")
+          f"({weight}; seeds: {seed}; {iterations} Gauss–Newton iterations)"
+          + (f", median 95 % radius {np.median(radius):.4g} mm" if reached.any() else "")
           + f"; wrote {args.out}")
     if reached.all():
         return 0
@@ -154,6 +125,62 @@ def main(argv: list[str] | None = None) -> int:
     if len(missed) > _SHOWN:
         print(f"  … and {len(missed) - _SHOWN} more", file=sys.stderr)
     return CHECK_FAILED
+
+
+def _solve(joints, targets_mm, seeds, start_from_home: bool):
+    """The compensated commands of every target: ``(commanded, reached, residual_mm, reasons,
+    iterations)``, ``commanded`` the experiments at the solutions (the seeds where not solved),
+    the residual achieved − target (the closest the solver came where not reached)."""
+    import numpy as np
+
+    from testbed.estimator.compensation import compensate, nominal_from_home
+    from testbed.pose_set import PoseSet
+
+    reached, reasons = np.ones(len(seeds), dtype=bool), [""] * len(seeds)
+    residual_mm, iterations = np.zeros((len(seeds), 3)), 0
+    if start_from_home:
+        start = nominal_from_home(joints, targets_mm, seeds)
+        reached, reasons, residual_mm = start.reached.copy(), list(start.reasons), start.residual_mm
+        seeds, iterations = PoseSet(start.q_rad, seeds.wrench, seeds.target), start.iterations
+    q, rows = seeds.q_rad.copy(), np.flatnonzero(reached)  # the targets with a seed
+    if rows.size:
+        solution = compensate(joints, targets_mm[rows], seeds.rows(rows))
+        q[rows], residual_mm[rows], reached[rows] = (solution.q_rad, solution.residual_mm,
+                                                     solution.reached)
+        for row, reason in zip(rows, solution.reasons, strict=True):
+            reasons[row] = reason
+        iterations += solution.iterations
+    return PoseSet(q, seeds.wrench, seeds.target), reached, residual_mm, reasons, iterations
+
+
+def _commands_table(model, commanded, reached, targets_mm, residual_mm, frame: str):
+    """The output's columns but the reason: the controller angles (empty where not reached), the
+    loads, the site, the target, the residual, the uncertainty at the commands, reachable."""
+    import numpy as np
+
+    from testbed.estimator.position_uncertainty import PROBABILITY, axis_std_mm, radial_bound_mm
+    from testbed.pose_set import FRAME_COLUMN, LOAD_COLUMNS, POSITION_COLUMNS
+
+    robot = model.robot
+    out = commanded.to_frame(robot)
+    out.loc[~reached, list(robot.joint_columns)] = np.nan
+    out = out[[c for c in out.columns if c in robot.joint_columns or c in LOAD_COLUMNS]]
+    out["target"] = [robot.targets[t] for t in commanded.targets_measured]
+    for column, values in zip(POSITION_COLUMNS, targets_mm.T, strict=True):
+        out[column] = values
+    out[FRAME_COLUMN] = frame
+    for column, values in zip(_RESIDUAL_COLUMNS, residual_mm.T, strict=True):
+        out[column] = values
+    std, radius = np.full((len(out), 3), np.nan), np.full(len(out), np.nan)
+    if reached.any():
+        _, covariances = model.predict_with_covariance(commanded.rows(reached), frame)
+        std[reached] = axis_std_mm(covariances)
+        radius[reached] = radial_bound_mm(covariances, PROBABILITY)
+    for column, values in zip(_STD_COLUMNS, std.T, strict=True):
+        out[column] = values
+    out[_RADIUS_COLUMN] = radius
+    out["reachable"] = np.where(reached, "yes", "no")
+    return out
 
 
 def _check_robot(path: Path | None, model, identified: Path) -> None:
@@ -246,6 +273,7 @@ def _seeds(table, robot, seeded: bool, path: Path):
             raise InputError(f"{path}: target positions without seed joint columns start from "
                              f"the robot's home keyframe, which {robot.mjcf_path.name} does not "
                              f"have; add the joint columns {', '.join(robot.joint_columns)}")
+        # placeholders that carry the loads and sites through the checks: the seeds are solved
         home = robot.to_table_units(robot.to_controller(robot.keyframes["home"]))
         for column, value in zip(robot.joint_columns, home, strict=True):
             plan[column] = value

@@ -7,8 +7,8 @@ command is a configuration q with p(X̂; q, w) = t near a seed q_s, p the identi
 prediction (deflection and weight included), X̂ the identified estimate. A position fixes 3 of a
 6-axis arm's 6 freedoms; the other 3 (the orientation) are left free, and the smallest joint change
 takes them. The seed is the nominal joint target where the user gives one (a taught pose), else
-the nominal model's own solution from the robot's ``home`` keyframe (:func:`nominal_ik`): the
-nominal program's configuration, which the compensation then changes by a fraction of a degree.
+the nominal model's own solution from the robot's ``home`` keyframe (:func:`nominal_from_home`):
+the nominal program's configuration, which the compensation then changes by a fraction of a degree.
 
 Solved by damped Gauss–Newton steps from the seed on the model's joint Jacobian J = dp/dq (exact:
 the offsets' columns of :meth:`EstimatorModel.predict_with_jacobian` are the joints' own, springs
@@ -48,6 +48,9 @@ _ITERATIONS = 200
 # the steps near a singularity and vanishes at the solution, where a fixed λ would slow the steps
 _DAMPING = 1.0
 _ON_BOUND_RAD = 1e-9  # a joint this near its limit is on it ([m] for a slide)
+# of the reach (an upper bound of the nominal site's distance from the first joint): a target
+# farther is not tried; the margin covers the identified deviations and the frame's misplacement
+_REACH_MARGIN = 0.05
 _SMALLEST_SCALE = 1e-9  # of a step retried shorter and shorter: no step reduces |r| there
 _MM_PER_M = 1000.0
 
@@ -144,6 +147,61 @@ def nominal_ik(joints: JointModel, targets_mm: np.ndarray, seeds: PoseSet) -> Jo
     return _solve(joints, joints.nominal_values, targets_mm, seeds, "the nominal model")
 
 
+def nominal_from_home(joints: JointModel, targets_mm: np.ndarray, like: PoseSet) -> JointSolution:
+    """The nominal model's solutions from the robot's ``home`` keyframe, under the loads and at
+    the sites of ``like``; a target not reached from there is tried again from ``home`` turned
+    about the first joint towards it (the targets behind the robot, which a path from ``home``
+    would have to swing past a singularity or a limit to reach).
+
+    Raises:
+        InputError: the robot file has no ``home`` keyframe.
+    """
+    robot = joints.robot
+    if "home" not in robot.keyframes:
+        raise InputError(f"{robot.mjcf_path.name} has no home keyframe to start the targets' "
+                         f"joint solutions from; give seed joint columns with the targets")
+    home = np.broadcast_to(robot.keyframes["home"], like.q_rad.shape)
+    first = nominal_ik(joints, targets_mm, PoseSet(home, like.wrench, like.target))
+    again = np.flatnonzero(~first.reached)
+    if robot.prismatic[0] or not again.size:
+        return first
+    turned = home[again].copy()
+    turned[:, 0] += _turn_towards(joints, robot.keyframes["home"], targets_mm[again])
+    turned[:, 0] = np.clip(turned[:, 0], robot.lower_rad[0], robot.upper_rad[0])
+    subset = like.rows(again)
+    second = nominal_ik(joints, targets_mm[again], PoseSet(turned, subset.wrench, subset.target))
+    better = second.reached
+    q, residual = first.q_rad.copy(), first.residual_mm.copy()
+    reached, reasons = first.reached.copy(), list(first.reasons)
+    rows = again[better]
+    q[rows], residual[rows], reached[rows] = (second.q_rad[better], second.residual_mm[better],
+                                              True)
+    for row in rows:
+        reasons[row] = ""
+    return JointSolution(q, residual, reached, tuple(reasons),
+                         max(first.iterations, second.iterations))
+
+
+def _turn_towards(joints: JointModel, home: np.ndarray, targets_mm: np.ndarray) -> np.ndarray:
+    """The turn of the first joint [rad], shape (m,), in (-π, π], that brings the nominal site at
+    ``home`` round to each target's side (its azimuth about the first joint's axis)."""
+    pose = joints.model.chain.forward(home[None, :])
+    axis, origin = pose.axes[0, 0], pose.origins[0, 0]
+    site = joints.model.chain.position(home[None, :], joints.model.point)[0]
+    towards = joints.model.frame.to_base(targets_mm) - origin  # nominal frame: a seed's accuracy
+    start = site - origin
+    u = start - axis * (start @ axis)
+    v = towards - np.outer(towards @ axis, axis)
+    return np.arctan2(np.cross(u, v) @ axis, v @ u)
+
+
+def _distance_from_first_joint_mm(joints: JointModel, targets_mm: np.ndarray) -> np.ndarray:
+    """Each target's distance from the first joint's anchor, shape (m,), [mm] (the frame at its
+    nominal placement: a bound's accuracy)."""
+    anchor = joints.model.chain.forward(np.zeros((1, joints.robot.n_joints))).origins[0, 0]
+    return np.linalg.norm(joints.model.frame.to_base(targets_mm) - anchor, axis=1)
+
+
 def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds: PoseSet,
            what: str) -> JointSolution:
     """Damped least-norm Gauss–Newton from the seeds, every target at once (the module's steps).
@@ -163,10 +221,13 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
     positions, jacobian = joints.with_jacobian(q, seeds, values)
     error = np.linalg.norm(targets_mm - positions, axis=1)
     scale = np.ones(len(q))
-    active = np.ones(len(q), dtype=bool)
+    distance = _distance_from_first_joint_mm(joints, targets_mm)
+    active = distance <= robot.reach_mm * (1 + _REACH_MARGIN)
     iterations = 0
     for iterations in range(1, _ITERATIONS + 1):  # noqa: B007 - the count is reported
         rows = np.flatnonzero(active)
+        if not rows.size:
+            break
         step = limits.feasible_step(q[rows], jacobian[rows], targets_mm[rows] - positions[rows],
                                     _DAMPING * np.minimum(1.0, error[rows]), scale[rows])
         trial = np.clip(q[rows] + step, lower, upper)  # the box to the last bit
@@ -189,6 +250,9 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
                         f"(closest {error[row]:.3g} mm after {iterations} iterations): outside "
                         f"the workspace, beyond a joint limit on the way, or at a singularity; "
                         f"give seed joint columns near the pose meant")
+    for row in np.flatnonzero(distance > robot.reach_mm * (1 + _REACH_MARGIN)):
+        reasons[row] = (f"the target is {distance[row]:.1f} mm from the first joint, beyond the "
+                        f"robot's reach of {robot.reach_mm:.1f} mm")
     outside = ~robot.within_controller_range(q)
     for row in np.flatnonzero(outside & reached):
         reasons[row] = robot.controller_range_violation(q[row:row + 1])[1]
