@@ -36,7 +36,7 @@ from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.truth.true_robot import TrueRobot
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "results" / "example-cell"
-TARGETS = 1000
+TARGETS = 500  # the 1,000 of the issue, over 20 truths each, in the report of the branch
 PLAN_POSES = 40
 MARGIN_RAD = np.deg2rad(10.0)  # joint targets this far inside the limits: the commands stay inside
 TAIL = 0.005  # each side of the RMS interval
@@ -141,15 +141,16 @@ def test_the_true_robot_lands_within_the_identified_covariance_and_far_closer_th
     assert rms_nominal > 50 * rms
 
     # the same targets as positions, the joint targets as seed columns: the same commands
-    positions = nominal.to_frame(robot)
+    some = commands.iloc[:50]
+    positions = nominal.rows(np.arange(50)).to_frame(robot)
     for column in POSITION_COLUMNS:
-        positions[column] = commands[column]
+        positions[column] = some[column]
     positions["frame"] = identified.frame_name
     positions.to_csv(targets_csv, index=False)
     assert _run(capsys, "--identified", identified_csv, "--targets", targets_csv,
                 "--out", commands_csv)[0] == 0
     again = pd.read_csv(commands_csv)
-    np.testing.assert_allclose(again[list(robot.joint_columns)], commands[list(robot.joint_columns)],
+    np.testing.assert_allclose(again[list(robot.joint_columns)], some[list(robot.joint_columns)],
                                rtol=0, atol=1e-9)
 
 

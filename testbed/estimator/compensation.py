@@ -44,6 +44,7 @@ TOLERANCE_MM = 1e-6  # |achieved − target| of a reached target
 _AIM = 1e-3  # of the tolerance: where the iteration stops (rounding of positions is ~1e-12 mm)
 _MAX_STEP_RAD = 0.25  # a longer step is shortened: far seeds move in several linearised steps
 _ITERATIONS = 200
+_STALL_ITERATIONS, _STALL = 25, 0.99
 # λ in [mm/rad], against singular values of J of ~1e3 mm/rad, times |r| [mm] up to 1: it bounds
 # the steps near a singularity and vanishes at the solution, where a fixed λ would slow the steps
 _DAMPING = 1.0
@@ -52,6 +53,9 @@ _ON_BOUND_RAD = 1e-9  # a joint this near its limit is on it ([m] for a slide)
 # farther is not tried; the margin covers the identified deviations and the frame's misplacement
 _REACH_MARGIN = 0.05
 _SMALLEST_SCALE = 1e-9  # of a step retried shorter and shorter: no step reduces |r| there
+_NEAREST = 1e-6  # the part of q_s − q along the solution set at the nearest configuration, of q_s − q
+_MOVES = 30  # towards the seed, at most; most solutions need one or two
+_SHORTEST_MOVE = 1e-3  # of the first: a move retried shorter than this stops (a limit in the way)
 _MM_PER_M = 1000.0
 
 
@@ -204,25 +208,51 @@ def _distance_from_first_joint_mm(joints: JointModel, targets_mm: np.ndarray) ->
 
 def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds: PoseSet,
            what: str) -> JointSolution:
-    """Damped least-norm Gauss–Newton from the seeds, every target at once (the module's steps).
-
-    A step that does not reduce |r| is retried a quarter as long; a target stops when |r| is a
-    thousandth of the tolerance, or when no step, however short, reduces it.
-    """
+    """Damped least-norm Gauss–Newton from the seeds, every target at once (the module's steps),
+    then each solution moved along the solution set towards its seed (:func:`_towards_seeds`)."""
     robot = joints.robot
     targets_mm = np.asarray(targets_mm, dtype=float)
     if targets_mm.shape != (len(seeds), 3):
         raise InputError(f"{len(seeds)} seeds need {len(seeds)} targets of 3 coordinates, got "
                          f"shape {targets_mm.shape}")
-    lower, upper = robot.lower_rad, robot.upper_rad
     limits = _Limits(robot)
-    seed = np.clip(seeds.q_rad, lower, upper)
-    q = seed.copy()
-    positions, jacobian = joints.with_jacobian(q, seeds, values)
-    error = np.linalg.norm(targets_mm - positions, axis=1)
-    scale = np.ones(len(q))
+    seed = np.clip(seeds.q_rad, robot.lower_rad, robot.upper_rad)
     distance = _distance_from_first_joint_mm(joints, targets_mm)
-    active = distance <= robot.reach_mm * (1 + _REACH_MARGIN)
+    within = distance <= robot.reach_mm * (1 + _REACH_MARGIN)
+    q, error, iterations = _gauss_newton(joints, values, targets_mm, seeds, seed, limits, within)
+    reached = error < TOLERANCE_MM
+    q, error = _towards_seeds(joints, values, targets_mm, seeds, seed, q, error, limits, reached)
+    reasons = [""] * len(q)
+    for row in np.flatnonzero(~reached):
+        reasons[row] = (f"{what} does not reach the target to {TOLERANCE_MM:g} mm from its seed "
+                        f"(closest {error[row]:.3g} mm after {iterations} iterations): outside "
+                        f"the workspace, beyond a joint limit on the way, or at a singularity; "
+                        f"give seed joint columns near the pose meant")
+    for row in np.flatnonzero(~within):
+        reasons[row] = (f"the target is {distance[row]:.1f} mm from the first joint, beyond the "
+                        f"robot's reach of {robot.reach_mm:.1f} mm")
+    outside = ~robot.within_controller_range(q)
+    for row in np.flatnonzero(outside & reached):
+        reasons[row] = robot.controller_range_violation(q[row:row + 1])[1]
+    residual = joints.with_jacobian(q, seeds, values)[0] - targets_mm
+    return JointSolution(q, residual, reached & ~outside, tuple(reasons), iterations)
+
+
+def _gauss_newton(joints, values, targets_mm, experiments, start, limits, active):
+    """The damped least-norm Gauss–Newton iteration of the ``active`` rows from ``start``, (m, n):
+    the configurations (m, n), |r| (m,) [mm] and the iterations taken.
+
+    A step that does not reduce |r| is retried a quarter as long; a target stops when |r| is a
+    thousandth of the tolerance, when no step, however short, reduces it, or when |r| fell by
+    less than a hundredth over the last :data:`_STALL_ITERATIONS` iterations (the iteration
+    creeping along a limit or a singularity towards a target it cannot reach).
+    """
+    lower, upper = joints.robot.lower_rad, joints.robot.upper_rad
+    q, active = start.copy(), active.copy()
+    positions, jacobian = joints.with_jacobian(q, experiments, values)
+    error = np.linalg.norm(targets_mm - positions, axis=1)
+    active &= error >= _AIM * TOLERANCE_MM
+    scale, checkpoint = np.ones(len(q)), error.copy()
     iterations = 0
     for iterations in range(1, _ITERATIONS + 1):  # noqa: B007 - the count is reported
         rows = np.flatnonzero(active)
@@ -231,7 +261,7 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
         step = limits.feasible_step(q[rows], jacobian[rows], targets_mm[rows] - positions[rows],
                                     _DAMPING * np.minimum(1.0, error[rows]), scale[rows])
         trial = np.clip(q[rows] + step, lower, upper)  # the box to the last bit
-        new_positions, new_jacobian = joints.with_jacobian(trial, seeds.rows(rows), values)
+        new_positions, new_jacobian = joints.with_jacobian(trial, experiments.rows(rows), values)
         new_error = np.linalg.norm(targets_mm[rows] - new_positions, axis=1)
         better = new_error < error[rows]
         taken = rows[better]
@@ -241,23 +271,40 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
         scale[rows] = np.where(better, np.minimum(1.0, 4 * scale[rows]), scale[rows] / 4)
         finished = (better & (new_error < _AIM * TOLERANCE_MM)) | (scale[rows] < _SMALLEST_SCALE)
         active[rows[finished]] = False
-        if not active.any():
+        if iterations % _STALL_ITERATIONS == 0:  # a target |r| no longer approaches is given up
+            active &= error < _STALL * checkpoint
+            checkpoint = error.copy()
+    return q, error, iterations
+
+
+def _towards_seeds(joints, values, targets_mm, experiments, seed, q, error, limits, reached):
+    """The reached solutions moved along the solution set towards their seeds: the part of
+    q_s − q in the null space of J (the step the linearised problem min ‖q − q_s‖, p = t takes),
+    then Gauss–Newton back onto the target; kept where it lands nearer the seed, within the
+    limits, retried a quarter as long where not. Stops when that part is below :data:`_NEAREST`
+    of q_s − q: the first-order condition of the nearest configuration."""
+    q, error, scale = q.copy(), error.copy(), np.ones(len(q))
+    active = reached.copy()
+    for _ in range(_MOVES):
+        rows = np.flatnonzero(active)
+        if not rows.size:
             break
-    reached = error < TOLERANCE_MM
-    reasons = [""] * len(q)
-    for row in np.flatnonzero(~reached):
-        reasons[row] = (f"{what} does not reach the target to {TOLERANCE_MM:g} mm from its seed "
-                        f"(closest {error[row]:.3g} mm after {iterations} iterations): outside "
-                        f"the workspace, beyond a joint limit on the way, or at a singularity; "
-                        f"give seed joint columns near the pose meant")
-    for row in np.flatnonzero(distance > robot.reach_mm * (1 + _REACH_MARGIN)):
-        reasons[row] = (f"the target is {distance[row]:.1f} mm from the first joint, beyond the "
-                        f"robot's reach of {robot.reach_mm:.1f} mm")
-    outside = ~robot.within_controller_range(q)
-    for row in np.flatnonzero(outside & reached):
-        reasons[row] = robot.controller_range_violation(q[row:row + 1])[1]
-    return JointSolution(q, positions - targets_mm, reached & ~outside, tuple(reasons),
-                         iterations)
+        jacobian = joints.with_jacobian(q[rows], experiments.rows(rows), values)[1]
+        away = seed[rows] - q[rows]
+        along = away - _step(jacobian, np.einsum("mij,mj->mi", jacobian, away),
+                             np.zeros(len(rows)), shorten=False)
+        size = np.linalg.norm(along, axis=1)
+        trial = q[rows] + scale[rows, None] * along
+        inside = np.all(trial @ limits.matrix.T <= limits.bounds, axis=1)
+        moved, moved_error, _ = _gauss_newton(joints, values, targets_mm[rows],
+                                              experiments.rows(rows), trial, limits, inside)
+        nearer = (inside & (moved_error < TOLERANCE_MM)
+                  & (np.linalg.norm(seed[rows] - moved, axis=1) < np.linalg.norm(away, axis=1)))
+        q[rows[nearer]], error[rows[nearer]] = moved[nearer], moved_error[nearer]
+        scale[rows] = np.where(nearer, np.minimum(1.0, 4 * scale[rows]), scale[rows] / 4)
+        nearest = size < _NEAREST * np.linalg.norm(away, axis=1) + 1e-15
+        active[rows[nearest | (scale[rows] < _SHORTEST_MOVE)]] = False
+    return q, error
 
 
 class _Limits:
@@ -299,8 +346,10 @@ class _Limits:
         return step * np.minimum(1.0, fraction.min(axis=1))[:, None]
 
 
-def _step(jacobian: np.ndarray, residual: np.ndarray, damping: np.ndarray) -> np.ndarray:
-    """Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ r of each row, shortened to :data:`_MAX_STEP_RAD`.
+def _step(jacobian: np.ndarray, residual: np.ndarray, damping: np.ndarray,
+          shorten: bool = True) -> np.ndarray:
+    """Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ r of each row, shortened to :data:`_MAX_STEP_RAD` unless not
+    ``shorten``.
 
     Args:
         jacobian: J, shape (m, 3, n), the held joints' columns zero.
@@ -309,5 +358,7 @@ def _step(jacobian: np.ndarray, residual: np.ndarray, damping: np.ndarray) -> np
     """
     gram = jacobian @ np.swapaxes(jacobian, 1, 2) + damping[:, None, None] ** 2 * np.eye(3)
     step = np.einsum("mji,mj->mi", jacobian, np.linalg.solve(gram, residual[..., None])[..., 0])
+    if not shorten:
+        return step
     norm = np.linalg.norm(step, axis=1, keepdims=True)
     return step * np.minimum(1.0, _MAX_STEP_RAD / np.maximum(norm, 1e-300))
