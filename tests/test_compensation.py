@@ -1,10 +1,11 @@
 """compensate: the controller angles that put the calibrated robot on targets, against the truth.
 
-References: finite differences of the identified model's prediction (the joint Jacobian); the
-estimator's plain chain (the nominal positions of joint targets); MuJoCo's weighed, compliant truth
-read by its misplaced tracker, noise-free (where the compensated and the nominal commands really
-put the SMR); the distribution of the RMS error that the identified covariance Σ implies (a
-weighted sum of χ²₁, drawn); the commands' exit statuses and messages.
+References: finite differences of the identified model's prediction (the joint Jacobian); scipy's
+SLSQP on the same prediction (the nearest configuration to the seed); the estimator's plain chain
+(the nominal positions of joint targets); MuJoCo's weighed, compliant truth read by its misplaced
+tracker, noise-free (where the compensated and the nominal commands really put the SMR); the
+distribution of the RMS error that the identified covariance Σ implies (a weighted sum of χ²₁,
+drawn); the commands' exit statuses and messages.
 
 The truth's error at compensated commands q_i is, to first order, e_i = J_i (X − X̂) with J_i =
 dp/dX at q_i: one parameter error shared by every target, so the RMS over N targets is not a χ²
@@ -73,6 +74,38 @@ def test_the_joint_jacobian_is_the_finite_difference_of_the_identified_predictio
             columns.append((up - down) / (2 * step))
         np.testing.assert_allclose(jacobian, np.stack(columns, axis=-1), rtol=0,
                                    atol=1e-9 * np.abs(jacobian).max())
+
+
+def test_the_compensation_is_the_configuration_nearest_to_the_seed_as_slsqp_finds_it(robot):
+    """min ‖q − q_s‖ subject to p(X̂; q, w) = t by scipy's SLSQP on the identified model's
+    predict, from the nominal joint targets of the weighed cell
+    model in the tracker's frame under loads: the same configurations to 1e-8 rad."""
+    import scipy.optimize
+
+    identified = read_identified_model(EXAMPLE / "identified.csv")
+    rng = np.random.default_rng(9)
+    seeds = _poses(robot, 5, rng, margin=0.2, max_force_N=2000.0)
+    joints = JointModel(identified, "tracker")
+    targets = joints.nominal(seeds)
+    solution = compensate(joints, targets, seeds)
+    assert solution.reached.all()
+    for row in range(len(seeds)):
+        pose = seeds.rows([row])
+        seed = pose.q_rad[0]
+
+        def miss(q, pose=pose, row=row):
+            return identified.predict_mm(PoseSet(q[None], pose.wrench), "tracker")[0] - targets[row]
+
+        def miss_jacobian(q, pose=pose):  # checked against finite differences above
+            return joints.with_jacobian(q[None], pose)[1][0]
+
+        nearest = scipy.optimize.minimize(
+            lambda q, seed=seed: np.sum((q - seed) ** 2), seed, method="SLSQP",
+            jac=lambda q, seed=seed: 2 * (q - seed),
+            constraints=[{"type": "eq", "fun": miss, "jac": miss_jacobian}],
+            options={"ftol": 1e-12, "maxiter": 200})
+        assert nearest.success and np.linalg.norm(miss(nearest.x)) < 1e-6
+        np.testing.assert_allclose(solution.q_rad[row], nearest.x, rtol=0, atol=1e-8)
 
 
 @pytest.fixture(scope="module", params=["cell", "combined"])

@@ -8,7 +8,8 @@ prediction (deflection and weight included), X̂ the identified estimate. A posi
 6-axis arm's 6 freedoms; the other 3 (the orientation) are left free, and the smallest joint change
 takes them. The seed is the nominal joint target where the user gives one (a taught pose), else
 the nominal model's own solution from the robot's ``home`` keyframe (:func:`nominal_from_home`):
-the nominal program's configuration, which the compensation then changes by a fraction of a degree.
+the nominal program's configuration, which the compensation changes by a degree or so (more near
+a singularity, where a millimetre takes a large turn).
 
 Solved by damped Gauss–Newton steps from the seed on the model's joint Jacobian J = dp/dq (exact:
 the offsets' columns of :meth:`EstimatorModel.predict_with_jacobian` are the joints' own, springs
@@ -16,15 +17,17 @@ and weight in them), each the least-norm joint change that the linearised model 
 
     Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ r,   r = t − p(X̂; q, w),
 
-so the first step is the smallest change to first order and the solution is the smallest to
-second order in the change (a fraction of a degree here). λ, shrinking with |r|, bounds the steps
-near a singularity and vanishes at the solution; a step that does not reduce |r| is retried
-shorter. All targets are solved together, one batched model evaluation per iteration. The joint
-limits are kept as the model file states them, the model's box and the controller's range (linear
-in the model's angles, :class:`~testbed.robot.controller_angles.ControllerAngles`): a limit a step
-would push beyond from its bound is held (the step projected on its null space) while the other
-joints move, and a step is cut where it meets another limit (an active set). A target is reached
-when |r| < :data:`TOLERANCE_MM`; every other is reported with why. Units: [mm], [rad] ([m] for a slide).
+then moved along the solution set towards the seed (the part of q_s − q in the null space of J,
+then Gauss–Newton back onto t) until that part is below a millionth of the change: the first-order
+condition of the nearest configuration, min ‖q − q_s‖ subject to p(X̂; q, w) = t (a joint held at
+its limit excepted). λ, shrinking with |r|, bounds the steps near a singularity and vanishes at
+the solution; a step that does not reduce |r| is retried shorter. All targets are solved together,
+one batched model evaluation per iteration. The joint limits are kept as the model file states
+them, the model's box and the controller's range (linear in the model's angles,
+:class:`~testbed.robot.controller_angles.ControllerAngles`): a limit a step would push beyond from
+its bound is held (the step projected on its null space) while the other joints move, and a step
+is cut where it meets another limit (an active set). A target is reached when |r| <
+:data:`TOLERANCE_MM`; every other is reported with why. Units: [mm], [rad] ([m] for a slide).
 """
 
 from __future__ import annotations
