@@ -13,6 +13,7 @@ TOPICS = {
     "criterion": "rho0 evaluations per second and a 1,000-trial Monte-Carlo validation",
     "planners": "every planner on the geometric scenario next to Wu et al.'s Tables 1-3",
     "cell": "cell checks (collisions, line of sight, SMR acceptance) per second, one core and threads",
+    "compensation": "the true robot at compensated commands against the identified covariance",
 }
 
 

@@ -20,16 +20,21 @@ The targets, one per row, are either
 Load columns ``fx_N … mz_Nm`` (base frame, at the target site) are the load the robot carries at
 the target: the commands hold the site on the target under it and under the arm's weight, where
 the identified model has them (:mod:`testbed.estimator.compensation`). A model without joint
-compliances refuses loaded targets, as ``predict`` does.
+compliances refuses loaded targets, as ``predict`` does. The commands are the configuration
+nearest to the seed that reaches the target, within the model's joint box and the controller's
+range. In the base frame of a model identified in the tracker's frame, the base's height and turn
+about the first axis, which merged into d1 and θ1, stay in those parameters (as in ``predict``):
+the base frame is then the identified robot's own, known only up to that part.
 
 The output has a row per target: the compensated controller angles ``q1_deg …`` (empty where the
 target is not reached), the loads, ``target``, the target position ``x_mm y_mm z_mm`` and
-``frame``, the residual ``residual_x_mm …`` (achieved − target, the identified model's, below
-1e-6 mm where reached), the predicted position uncertainty at the commands ``std_x_mm std_y_mm
-std_z_mm radius_95_mm`` (as ``predict`` gives them), ``reachable`` (``yes``/``no``) and ``reason``
-(why not). Exit status 0 when every target is reached, 1 when some are not (listed in the file
-and on the screen), 2 on malformed input before any work (an unknown column, a column without
-its unit, an ``identified.csv`` of another robot than ``--robot``). The file is written atomically.
+``frame``, the residual ``residual_x_mm …`` (achieved − target, the identified model's: below
+1e-6 mm where reached, the closest the solver came where not), the predicted position uncertainty
+at the commands ``std_x_mm std_y_mm std_z_mm radius_95_mm`` (as ``predict`` gives them),
+``reachable`` (``yes``/``no``) and ``reason`` (why not). Exit status 0 when every target is
+reached, 1 when some are not (listed in the file and on the screen), 2 on malformed input before
+any work (an unknown column, a column without its unit, an ``identified.csv`` of another robot
+than ``--robot``). The file is written atomically.
 """
 
 from __future__ import annotations
