@@ -55,6 +55,7 @@ _ON_BOUND_RAD = 1e-9  # a joint this near its limit is on it ([m] for a slide)
 # of the reach (an upper bound of the nominal site's distance from the first joint): a target
 # farther is not tried; the margin covers the identified deviations and the frame's misplacement
 _REACH_MARGIN = 0.05
+_EDGE_MM_PER_RAD = 50.0  # dp/dq's smallest singular value of a singular arm (~1e3 elsewhere)
 _SMALLEST_SCALE = 1e-9  # of a step retried shorter and shorter: no step reduces |r| there
 _NEAREST = 1e-6  # the part of q_s − q along the solution set at the nearest configuration, of q_s − q
 _MOVES = 30  # towards the seed, at most; most solutions need one or two
@@ -226,10 +227,17 @@ def _solve(joints: JointModel, values: np.ndarray, targets_mm: np.ndarray, seeds
     reached = error < TOLERANCE_MM
     q, error = _towards_seeds(joints, values, targets_mm, seeds, seed, q, error, limits, reached)
     reasons = [""] * len(q)
-    for row in np.flatnonzero(~reached):
+    missed = np.flatnonzero(~reached)
+    if missed.size:
+        jacobian = joints.with_jacobian(q[missed], seeds.rows(missed), values)[1]
+        smallest = np.linalg.svd(jacobian, compute_uv=False)[:, -1]
+    for row, singular in zip(missed, smallest if missed.size else (), strict=True):
+        why = (f"the closest configuration is singular (dp/dq's smallest singular value "
+               f"{singular:.3g} mm/rad): the target lies beyond the workspace's edge there, the "
+               f"arm stretched or folded" if singular < _EDGE_MM_PER_RAD else
+               "outside the workspace, beyond a joint limit on the way, or past a singularity")
         reasons[row] = (f"{what} does not reach the target to {TOLERANCE_MM:g} mm from its seed "
-                        f"(closest {error[row]:.3g} mm after {iterations} iterations): outside "
-                        f"the workspace, beyond a joint limit on the way, or at a singularity; "
+                        f"(closest {error[row]:.3g} mm after {iterations} iterations): {why}; "
                         f"give seed joint columns near the pose meant")
     for row in np.flatnonzero(~within):
         reasons[row] = (f"the target is {distance[row]:.1f} mm from the first joint, beyond the "
