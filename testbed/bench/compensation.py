@@ -9,9 +9,11 @@ noise-free by its tracker. Printed per truth: the RMS of (landed − target), th
 covariance predicts, sqrt(mean trace(J Σ Jᵀ)), and the 99 % interval of one realisation's RMS
 (the errors share one parameter error X − X̂ ~ N(0, Σ), so RMS² is a weighted sum of χ²₁ with the
 eigenvalues of Σ^½ (Σ_i J_iᵀ J_i / N) Σ^½ as weights, drawn 200,000 times), and the RMS at the
-nominal commands; then how many RMS fell inside their interval and the mean of RMS² over its
-prediction with its standard error. Targets the compensation does not reach are counted and left
-out.
+nominal commands; then how many RMS fell inside their interval, the mean of RMS² over its
+predicted mean with the standard error that the predicted distributions give it (each ratio has
+the variance 2 Σ μ² / (Σ μ)², μ the weights: a few dominate, so the ratio is skewed), and the mean
+of each RMS's quantile in its predicted distribution (0.5 ± 0.29/√truths when the covariance is
+right). Targets the compensation does not reach are counted and left out.
 """
 
 from __future__ import annotations
@@ -42,32 +44,36 @@ def main(argv: list[str] | None = None) -> int:
 
     robot = load_robot(KR270_MJCF)
     scenario = resolve(args.scenario, robot)
-    inside, ratios, farther, missed = 0, [], [], 0
+    inside, ratios, variances, quantiles, farther, missed = 0, [], [], [], [], 0
     print(f"compensated commands on {args.truths} {args.scenario} truths, {args.targets} joint "
           f"targets each (RMS in mm)")
     for truth in range(args.truths):
         rng = np.random.default_rng([args.seed, truth])
-        rms, predicted, low, high, nominal, unreached = _one_truth(robot, scenario, args.targets,
-                                                                   rng)
+        rms, predicted, spread, quantile, low, high, nominal, unreached = _one_truth(
+            robot, scenario, args.targets, rng)
         inside += bool(low < rms < high)
         ratios.append(rms**2 / predicted**2)
+        variances.append(spread)
+        quantiles.append(quantile)
         farther.append(nominal / rms)
         missed += unreached
         print(f"  truth {truth:2d}: RMS {rms:.4g}, predicted {predicted:.4g}, 99 % interval "
               f"[{low:.4g}, {high:.4g}]; nominal commands {nominal:.4g} ({nominal / rms:.0f} x); "
               f"{unreached} not reached")
     ratios = np.array(ratios)
-    error = ratios.std(ddof=1) / np.sqrt(len(ratios)) if len(ratios) > 1 else float("nan")
+    error = np.sqrt(np.sum(variances)) / len(ratios)
     print(f"inside the interval {inside} of {args.truths}; mean RMS^2 / predicted^2 "
-          f"{ratios.mean():.3f} +- {error:.3f}; nominal / compensated RMS median "
+          f"{ratios.mean():.3f} +- {error:.3f} (predicted se); mean quantile "
+          f"{np.mean(quantiles):.3f} +- {0.2887 / np.sqrt(len(quantiles)):.3f}; nominal / "
+          f"compensated RMS median "
           f"{np.median(farther):.0f}, least {np.min(farther):.0f}; {missed} of "
           f"{args.truths * args.targets} targets not reached")
     return 0
 
 
 def _one_truth(robot, scenario, targets: int, rng):
-    """One truth drawn, identified and driven: (RMS, predicted RMS, interval low, high, nominal
-    RMS, targets not reached)."""
+    """One truth drawn, identified and driven: (RMS, predicted RMS, the predicted variance of
+    RMS² over its mean, RMS's quantile, interval low, high, nominal RMS, targets not reached)."""
     import numpy as np
 
     from testbed.estimator.compensation import JointModel, compensate
@@ -109,5 +115,7 @@ def _one_truth(robot, scenario, targets: int, rng):
     draws = np.sqrt(np.random.default_rng(1).standard_normal((_DRAWS, weights.size)) ** 2
                     @ weights)
     low, high = np.quantile(draws, [_TAIL, 1 - _TAIL])
-    return (rms_of(driven), float(np.sqrt(weights.sum())), float(low), float(high),
-            rms_of(nominal), int((~kept).sum()))
+    rms = rms_of(driven)
+    return (rms, float(np.sqrt(weights.sum())), float(2 * np.sum(weights**2) / weights.sum()**2),
+            float(np.mean(draws < rms)), float(low), float(high), rms_of(nominal),
+            int((~kept).sum()))
