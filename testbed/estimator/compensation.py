@@ -40,7 +40,6 @@ import numpy as np
 from testbed.errors import InputError
 from testbed.estimator.estimator_model import EstimatorModel
 from testbed.estimator.identified_model import IdentifiedModel
-from testbed.estimator.measurement_frame import MeasurementFrame
 from testbed.pose_set import PoseSet
 
 TOLERANCE_MM = 1e-6  # |achieved − target| of a reached target
@@ -103,8 +102,7 @@ class JointModel:
         used = list(model.parameters.names)
         offsets = list(robot.parameters.named_sets["offsets"])
         names = used + [name for name in offsets if name not in used]
-        self.model = EstimatorModel.nominal(names, robot, frame=model.frame or
-                                            MeasurementFrame.base(), weight=model.weight)
+        self.model = EstimatorModel.nominal(names, robot, frame=model.frame, weight=model.weight)
         order = {name: i for i, name in enumerate(self.model.parameters.names)}
         self.estimate = np.zeros(len(order))
         self.estimate[[order[name] for name in used]] = identified.estimate[keep]
