@@ -88,7 +88,9 @@
           <geom class="visual" type="cylinder" size="0.22 0.13" pos="0 0.13 0" zaxis="0 1 0"/>
           <geom class="visual" type="box" size="0.15 0.11 0.46" pos="0 0.16 0.5375"/>
           <geom class="visual" type="cylinder" size="0.2 0.13" pos="0 0.13 1.075" zaxis="0 1 0"/>
-          <geom class="collision" size="0.22 0.135 0.7475" pos="0 0.135 0.5275"/>
+          <geom class="collision" type="capsule" size="0.22" fromto="0 0 0 0 0.26 0"/>
+          <geom class="collision" size="0.15 0.11 0.46" pos="0 0.16 0.5375"/>
+          <geom class="collision" type="capsule" size="0.2" fromto="0 0 1.075 0 0.26 1.075"/>
           <body name="link_3" pos="0 0 1.075">
             <inertial pos="0.324 0.055 0.127" mass="267"
               fullinertia="8.35 26 26.4 1.22 -3.34 0.436"/>

@@ -112,6 +112,13 @@
 
   <contact>
     <exclude body1="base" body2="shoulder_link"/>
+    <!-- Links that are not adjacent but that no pose of the joint ranges brings apart (their
+         visual shapes stay 17.2 mm, 28.7 mm and 9.7-27.6 mm apart at every pose): the
+         joints between them turn them about their own axes, so no clearance can be kept
+         between them and none is needed (README.md, "Collision geometry"). -->
+    <exclude body1="base" body2="upper_arm_link"/>
+    <exclude body1="forearm_link" body2="wrist_2_link"/>
+    <exclude body1="wrist_1_link" body2="wrist_3_link"/>
   </contact>
 
   <actuator>
