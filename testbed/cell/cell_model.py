@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from testbed.cell.scene import BEAM_GEOM, CELL_BIT, PREFIX, ROBOT_BIT, TRACKER_HEAD_SITE, build_spec
+from testbed.cell.scene import BEAM_GEOM, CELL_BIT, FLOOR_GEOM, ROBOT_BIT, TRACKER_HEAD_SITE, build_spec
 from testbed.errors import InputError, ModelFileError
 from testbed.robot.model_file import SMR_SITE
 from testbed.robot.robot_model import RobotModel
@@ -83,11 +83,8 @@ class CellModel:
         if not np.array_equal(adr, np.arange(robot.n_joints)):  # the checks write qpos[:n]
             raise ModelFileError(f"{robot.mjcf_path}: the cell needs the robot's joints first in "
                                  f"qpos, in chain order; found them at {adr.tolist()}")
-        model.opt.disableflags &= ~int(_OFF)
-        model.opt.disableflags |= int(_ALSO_OFF)
-        model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_OVERRIDE)
-        detection_m = (cell.clearance_mm + REPORT_RANGE_MM) / MM_PER_M  # the beam needs less
-        model.geom_margin[:] = detection_m / 2  # a pair's margin is the sum of its geoms'
+        # every pair to the report range beyond C5's clearance (C6's beam needs less)
+        set_check_options(model, (cell.clearance_mm + REPORT_RANGE_MM) / MM_PER_M)
         scene = cls(robot, cell, tracker, model,
                     tuple(names.get(model.geom(g).name, "") for g in range(model.ngeom)),
                     model.geom(BEAM_GEOM).id, model.site(SMR_SITE).id,
@@ -131,7 +128,7 @@ class CellModel:
         data = mujoco.MjData(m)
         mujoco.mj_kinematics(m, data)
         fixed = [g for g in self.robot_geoms() if m.body_weldid[m.geom_bodyid[g]] == 0]
-        floor = m.geom(f"{PREFIX}floor").id if self.cell.floor else -1
+        floor = m.geom(FLOOR_GEOM).id if self.cell.floor else -1
         limit_m = self.cell.clearance_mm / MM_PER_M
         for obstacle in (g for g in self.cell_geoms() if g != floor):
             for geom in fixed:
@@ -144,6 +141,17 @@ class CellModel:
                         f"[cell]: {self.labels[obstacle]} {where} the robot's base "
                         f"({self.labels[geom]}), inside clearance_mm = {self.cell.clearance_mm:g}; "
                         f"move it clear of the base")
+
+
+def set_check_options(model: mujoco.MjModel, detection_m: float) -> None:
+    """Give a compiled model the collision options the checks rely on (see the module): contacts,
+    the parent filter and MuJoCo's native convex solver on, the midphase and multiple contacts off,
+    no override; and every geom half of ``detection_m`` [m] of margin, so that MuJoCo reports each
+    pair nearer than ``detection_m``, with its signed distance."""
+    model.opt.disableflags &= ~int(_OFF)
+    model.opt.disableflags |= int(_ALSO_OFF)
+    model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_OVERRIDE)
+    model.geom_margin[:] = detection_m / 2  # a pair's margin is the sum of its geoms'
 
 
 def _cached(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> CellModel:

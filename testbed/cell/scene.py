@@ -49,6 +49,7 @@ TRACKER_HEAD_SITE = "tracker_head"
 BEAM_BODY = "beam"
 BEAM_GEOM = "beam"
 PREFIX = "cell/"
+FLOOR_GEOM = f"{PREFIX}floor"
 _M_PER_MM = 1e-3
 _GEOM = mujoco.mjtGeom
 
@@ -63,8 +64,7 @@ def build_spec(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> tuple
     Raises:
         InputError: the ``[cell] mjcf`` file is missing, unreadable or has joints.
     """
-    spec = robot.spec()
-    labels = _robot_geoms(spec)
+    spec, labels = robot_spec(robot, cell.floor)
     labels |= _obstacles(spec, cell)
     labels |= _tracker(spec, cell, tracker)
     labels |= _user_scene(spec, cell.mjcf)
@@ -81,6 +81,20 @@ def build_spec(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> tuple
 def _collides(geom, contype: int, conaffinity: int):
     geom.contype, geom.conaffinity = contype, conaffinity
     return geom
+
+
+def robot_spec(robot: RobotModel, floor: bool) -> tuple[mujoco.MjSpec, dict]:
+    """The robot's colliding geoms (see the module) and, with ``floor``, the plane z = 0 of the base
+    frame, which the robot's base stands on (a world geom: MuJoCo never checks it against the
+    bodies welded to the world); and what messages call each colliding geom."""
+    spec = robot.spec()
+    labels = _robot_geoms(spec)
+    if floor:
+        _collides(spec.worldbody.add_geom(name=FLOOR_GEOM, type=_GEOM.mjGEOM_PLANE, size=[0, 0, 0.05],
+                                          group=_CELL_GROUP, rgba=[0.3, 0.35, 0.4, 1]), CELL_BIT,
+                  ROBOT_BIT | BEAM_BIT)
+        labels[FLOOR_GEOM] = "the floor"
+    return spec, labels
 
 
 def _robot_geoms(spec: mujoco.MjSpec) -> dict:
@@ -123,14 +137,9 @@ def _hull(spec: mujoco.MjSpec, geom) -> None:
 
 
 def _obstacles(spec: mujoco.MjSpec, cell: CellSpec) -> dict:
-    """The floor and the ``[cell]`` obstacles, world geoms in [m]."""
+    """The ``[cell]`` obstacles, world geoms in [m]."""
     labels = {}
     world = spec.worldbody
-    if cell.floor:
-        _collides(world.add_geom(name=f"{PREFIX}floor", type=_GEOM.mjGEOM_PLANE, size=[0, 0, 0.05],
-                                 group=_CELL_GROUP, rgba=[0.3, 0.35, 0.4, 1]), CELL_BIT,
-                  ROBOT_BIT | BEAM_BIT)
-        labels[f"{PREFIX}floor"] = "the floor"
     for obstacle in cell.obstacles:
         name = f"{PREFIX}{obstacle.name}"
         if isinstance(obstacle, Box):

@@ -13,10 +13,17 @@ Every constraint is written g ≤ 0 so that planners can use the values (and a m
   loaded experiments, or on all of them when the scenario requires loads;
 - C4 SMR height ``z_min - z`` and distance from the A1 axis ``r_min - r`` [mm], and an optional box.
 
-In a scenario with a cell (``[cell]``, docs/cell.md), a pose must also keep C5 (no collision),
-C6 (the tracker sees the SMR) and C7 (the beam inside the SMR's acceptance), which MuJoCo checks
-(:mod:`testbed.cell`): :meth:`Feasibility.is_feasible` asks it about the poses that pass C1-C4, so
-the analytic constraints screen first and MuJoCo sees only the candidates.
+Every pose must keep the robot's own collision model: its links that are not adjacent, and the
+floor, at least the clearance apart (:mod:`testbed.cell.robot_collisions`, the cell's default
+clearance of 20 mm), which MuJoCo checks on the nominal model. In a scenario with a cell
+(``[cell]``, docs/cell.md), the cell's C5 (no collision: the robot with the cell and with itself,
+with the cell's clearance and floor) takes its place, with C6 (the tracker sees the SMR) and C7
+(the beam inside the SMR's acceptance) (:mod:`testbed.cell`). :meth:`Feasibility.is_feasible`
+asks MuJoCo about the poses that pass C1-C4, so the analytic constraints screen first and MuJoCo
+sees only the candidates.
+
+The sampler draws poses a controller takes: its angles rounded to the controller's resolution
+(:meth:`~testbed.robot.robot_model.RobotModel.round_to_controller`), and checks them as rounded.
 """
 
 from __future__ import annotations
@@ -69,6 +76,17 @@ class Feasibility:
         return _checker(self.robot, self.cell, self.tracker).check(flat).feasible.reshape(
             q.shape[:-1])
 
+    def collision_free(self, q_rad: np.ndarray) -> np.ndarray:
+        """Whether each configuration (..., n) keeps the robot's collision model (self-collision
+        and the floor, :mod:`testbed.cell.robot_collisions`), shape (...)."""
+        q = np.asarray(q_rad, dtype=float)
+        flat = q.reshape(-1, q.shape[-1])
+        if not len(flat):
+            return np.ones(q.shape[:-1], dtype=bool)
+        from testbed.cell.robot_collisions import RobotCollisions
+
+        return RobotCollisions.cached(self.robot).collision_free(flat).reshape(q.shape[:-1])
+
     def constraint_values(self, q_rad: np.ndarray, force_N: np.ndarray | None = None):
         """All constraint values g (feasible where every g ≤ 0), shape (..., n_g).
 
@@ -119,17 +137,19 @@ class Feasibility:
         return np.concatenate(parts, axis=-1)
 
     def is_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None, tol: float = 0.0):
-        """Whether each experiment satisfies every constraint (C5-C7 too, with a cell), shape (...)."""
+        """Whether each experiment satisfies every constraint, shape (...): C1-C4, then the
+        robot's collision model, or C5-C7 with a cell."""
         ok = np.all(self.constraint_values(q_rad, force_N) <= tol, axis=-1)
-        if self.cell is not None and np.any(ok):
+        if np.any(ok):
             q = np.broadcast_to(np.asarray(q_rad, dtype=float), ok.shape + (self.robot.n_joints,))
             ok = ok.copy()
-            ok[ok] = self.cell_feasible(q[ok])
+            ok[ok] = self.cell_feasible(q[ok]) if self.cell is not None else self.collision_free(q[ok])
         return ok
 
     def sample_configurations(self, rng: np.random.Generator, n: int, loaded: bool = False,
                               max_draws: int = 2_000_000) -> np.ndarray:
-        """``n`` feasible configurations drawn uniformly (by rejection), shape (n, n_joints), in [rad].
+        """``n`` feasible configurations drawn uniformly (by rejection) and rounded to the
+        controller's resolution, shape (n, n_joints), in [rad].
 
         In a cell, the wrist's last joints are drawn in the windows where the tool hangs (loaded)
         and the SMR faces the tracker (:func:`~testbed.planning.aiming.aim_wrist`), the others
@@ -158,6 +178,7 @@ class Feasibility:
                 tilt = self.constraints.max_tool_tilt_deg if force is not None else None
                 q = aim_wrist(self.chain, q, self.tracker, tilt,
                               (self.robot.lower_rad, self.robot.upper_rad), rng)
+            q = self.robot.round_to_controller(q)
             drawn += batch
             out.append(q[self.is_feasible(q, force)])
         return np.concatenate(out)[:n]

@@ -216,8 +216,10 @@ class PlanningProblem:
         return q, force
 
     def is_feasible(self, q_rad: np.ndarray, force_N: np.ndarray) -> np.ndarray:
-        """Whether each experiment meets every constraint, shape (...)."""
-        ok = self.feasibility.is_feasible(q_rad, self.force_vectors(force_N))
+        """Whether each experiment, its pose as the controller takes it (rounded to its
+        resolution), meets every constraint, shape (...)."""
+        q = self.robot.round_to_controller(q_rad)
+        ok = self.feasibility.is_feasible(q, self.force_vectors(force_N))
         f = np.asarray(force_N)
         ok &= f <= self.max_force_N  # C2 as the scenario narrows it, not only as the cell does
         if self.loaded:

@@ -19,7 +19,9 @@ describe what the testbed can calibrate:
   ``testbed:compensator``, :func:`compensator_constants`);
 - how the controller's joint angles map to the model's (the ``<numeric>``
   ``testbed:controller_coupling``, ``testbed:controller_offset_deg`` and
-  ``testbed:controller_range_deg``, :func:`controller_angles`), where the file states it;
+  ``testbed:controller_range_deg``, :func:`controller_angles`), where the file states it, and the
+  smallest step the controller takes (the ``<numeric>`` ``testbed:controller_resolution_deg``,
+  :func:`controller_resolution`; 0.001° where the file states none);
 - each axis's speed limit (the ``<numeric>`` ``testbed:joint_speed_deg_s``,
   :func:`joint_speeds`) and who makes the arm and in which language its controller is
   programmed (the texts ``testbed:maker`` and ``testbed:robot_language``,
@@ -54,6 +56,8 @@ _COMPENSATOR_NUMERIC = "testbed:compensator"  # joint number, φ_ref [rad], τ_r
 _COUPLING_NUMERIC = "testbed:controller_coupling"  # C, n*n numbers row-major: q_model = C q_c + o
 _OFFSET_NUMERIC = "testbed:controller_offset_deg"  # o, one per joint, [deg] ([mm] for a slide)
 _CONTROLLER_RANGE_NUMERIC = "testbed:controller_range_deg"  # "lower upper" per joint, [deg] ([mm])
+_RESOLUTION_NUMERIC = "testbed:controller_resolution_deg"  # one, or one per joint, [deg] ([mm])
+DEFAULT_CONTROLLER_RESOLUTION = 0.001  # [deg] ([mm] for a slide): what controllers show and take
 _SPEED_NUMERIC = "testbed:joint_speed_deg_s"  # one per controller axis, [deg/s] ([mm/s] for a slide)
 _MAKER_TEXT = "testbed:maker"  # "KUKA", "FANUC", …
 _LANGUAGE_TEXT = "testbed:robot_language"  # "KRL", "TP", "URScript", …
@@ -380,6 +384,27 @@ def controller_angles(model: mujoco.MjModel, chain: JointChain, path: Path):
             f"'lower upper' for each joint in chain order, in the controller's [deg] ([mm] for a "
             f"slide), lower below upper (-inf inf: no controller limit on that joint)")
     return coupling, offset, bounds[0::2].copy(), bounds[1::2].copy()
+
+
+def controller_resolution(model: mujoco.MjModel, chain: JointChain, path: Path) -> np.ndarray:
+    """The controller's step in each of its joint angles, shape (n,), in [deg] ([mm] for a slide):
+    the file's ``testbed:controller_resolution_deg`` (one number for every joint, or one per joint
+    in chain order), else :data:`DEFAULT_CONTROLLER_RESOLUTION`.
+
+    Raises:
+        ModelFileError: not 1 or n positive finite numbers.
+    """
+    n = len(chain.joints)
+    steps = _numeric(model, _RESOLUTION_NUMERIC)
+    if steps is None:
+        return np.full(n, DEFAULT_CONTROLLER_RESOLUTION)
+    if len(steps) not in (1, n) or not np.all(np.isfinite(steps) & (steps > 0)):
+        raise ModelFileError(
+            f"{path}: {_RESOLUTION_NUMERIC} = {_values(steps)} must give one positive finite step for "
+            f"every joint, or {n}, one per joint in chain order, in the controller's [deg] ([mm] for "
+            f"a slide): the smallest change of a joint angle the controller takes, e.g. "
+            f"data=\"{DEFAULT_CONTROLLER_RESOLUTION}\"")
+    return np.broadcast_to(steps, (n,)).copy()
 
 
 def joint_speeds(model: mujoco.MjModel, chain: JointChain, path: Path) -> np.ndarray | None:

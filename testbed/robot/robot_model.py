@@ -39,6 +39,9 @@ def model_label(path: str | Path) -> str:
     return (str(path.relative_to(ASSETS_DIR.parent)) if path.is_relative_to(ASSETS_DIR)
             else str(path))
 KR270_SCENE = ASSETS_DIR / "kuka_kr270" / "scene.xml"
+# Poses rounded to the controller's steps stay this far inside the limits, in [rad] ([m]): the
+# round-off of a plan file's trip (to the controller's degrees and back) is far below it.
+LIMIT_MARGIN_RAD = 1e-9
 _WORLD_BODY = "world"
 
 
@@ -62,6 +65,10 @@ class RobotModel:
             o) and the controller's own range, as the file states them
             (:func:`testbed.robot.model_file.controller_angles`); None when the file states none:
             the controller shows the model's angles.
+        controller_resolution_deg: The smallest step of each of the controller's joint angles,
+            shape (n,), in [deg] ([mm] for a slide), the plan columns' units: a plan's angles are
+            multiples of it (the file's ``testbed:controller_resolution_deg``, 0.001 where it
+            states none; :func:`testbed.robot.model_file.controller_resolution`).
         stiffness_Nm_per_rad: Joint stiffness as the file states it, shape (n,), in [N*m/rad]
             ([N/m] for a slide), inf for a rigid joint; None when the file states none
             (:func:`testbed.robot.model_file.joint_stiffness`): geometric work runs, work that
@@ -102,6 +109,7 @@ class RobotModel:
     lower_rad: np.ndarray
     upper_rad: np.ndarray
     controller: ControllerAngles | None
+    controller_resolution_deg: np.ndarray
     stiffness_Nm_per_rad: np.ndarray | None
     servo_actuators: np.ndarray
     servo_kp: np.ndarray
@@ -193,6 +201,29 @@ class RobotModel:
         """The model's joint values (..., n) of the controller's (..., n), in [rad] ([m]);
         ``q_rad`` itself when the file states no map."""
         return q_rad if self.controller is None else self.controller.to_model(q_rad)
+
+    def round_to_controller(self, q_rad: np.ndarray) -> np.ndarray:
+        """The model configurations (..., n) a controller takes for ``q_rad`` (..., n): each of the
+        controller's angles rounded to its resolution (``controller_resolution_deg``), in [rad]
+        ([m]). Where the nearest step lies outside a limit (the model's box or the controller's
+        range), or within :data:`LIMIT_MARGIN_RAD` of it, the joint takes the step inside, so that
+        the pose survives its trip through a plan file; the result rounds to itself.
+        """
+        q = np.asarray(q_rad, dtype=float)
+        step = self.controller_resolution_deg
+        k = np.rint(self.to_table_units(self.to_controller(q)) / step)
+        inward = np.sign(np.diag(np.eye(self.n_joints) if self.controller is None
+                                 else self.controller.coupling))  # model joint j follows k_j
+        for _ in range(2):  # a coupled joint (FANUC's θ3 = J3 + J2) may need a second pass
+            q_c = self.from_table_units(k * step)
+            rounded = self.from_controller(q_c)
+            low = rounded < self.lower_rad + LIMIT_MARGIN_RAD
+            high = rounded > self.upper_rad - LIMIT_MARGIN_RAD
+            k = k + inward * (low.astype(float) - high)
+            if self.controller is not None and self.controller.has_range:
+                k = k + (q_c < self.controller.lower + LIMIT_MARGIN_RAD) - (
+                    q_c > self.controller.upper - LIMIT_MARGIN_RAD).astype(float)
+        return self.from_controller(self.from_table_units(k * step))
 
     def within_controller_range(self, q_rad: np.ndarray) -> np.ndarray:
         """Whether each model configuration (..., n) is inside the controller's range, shape
@@ -321,6 +352,7 @@ def _load_robot(path: Path) -> RobotModel:
         lower_rad=lower,
         upper_rad=upper,
         controller=controller,
+        controller_resolution_deg=model_file.controller_resolution(model, chain, path),
         stiffness_Nm_per_rad=stiffness,
         servo_actuators=servos,
         servo_kp=kp,

@@ -5,9 +5,10 @@ A large pool of feasible experiments is drawn once per plan (from the first stre
 and their observation matrices B are computed once. A start is m random pool members; the
 algorithm then sweeps the plan's positions, replacing each experiment by the pool member that
 lowers the criterion most (every candidate evaluated in one batch, from the precomputed B only,
-without kinematics), until a full sweep improves nothing. Repeated experiments are allowed, as in
-Wu et al.'s Section 3.4. Loaded experiments in the pool carry the full rated load, the most
-informative one. Works with every criterion of the registry.
+without kinematics), until a full sweep improves nothing. A plan holds each pool member once
+(:mod:`testbed.planning.repeated_poses`): repeated experiments, which Wu et al.'s Section 3.4
+finds near-optimal, are the repetition planner's to ask for. Loaded experiments in the pool carry
+the full rated load, the most informative one. Works with every criterion of the registry.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from testbed.criteria.registry import criterion_values
+from testbed.errors import PlanningError
 from testbed.estimator.information import blind_plans
 from testbed.executors import spawn_streams
 from testbed.planning.objective import Objective
@@ -50,6 +52,9 @@ class Exchange(Planner):
                          starts_per_task=self.starts_per_task)
 
     def plan(self, problem, seed, executor=None, progress=None):
+        if self.pool < problem.m:
+            raise PlanningError(f"{self.name}: pool = {self.pool} experiments cannot fill a plan of "
+                                f"m = {problem.m} distinct ones; set pool to at least {problem.m}")
         pool_stream, start_stream = spawn_streams(seed, 2)
         q, force = problem.sample_experiments(np.random.default_rng(pool_stream), self.pool)
         if problem.loaded:
@@ -76,7 +81,7 @@ def _exchange_task(task) -> Candidate:
 
     finals, plans, evaluations = [], [], 0
     for _ in range(n):
-        chosen = rng.integers(0, size, size=m)
+        chosen = rng.choice(size, size=m, replace=False)
         value = float(values(pool_b[chosen][None])[0])
         evaluations += 1
         for _ in range(sweeps):
@@ -89,6 +94,7 @@ def _exchange_task(task) -> Candidate:
                     trial[:, position] = candidates
                     scores[candidates] = values(pool_b[trial])
                 evaluations += size
+                scores[np.delete(chosen, position)] = np.inf  # each pool member once
                 best = int(np.argmin(scores))
                 if scores[best] < value * (1 - 1e-12):
                     chosen[position], value, improved = best, float(scores[best]), True

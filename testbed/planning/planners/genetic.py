@@ -13,10 +13,15 @@ Each run is one task. Genes are the joint angles (and loads) themselves, as in W
 - repair: a mutated experiment that violates a constraint reverts to its parent's, which was
   feasible, so every member of every generation is feasible;
 - beyond Matlab's operators, duplication: with probability ``duplication`` an experiment becomes a
-  copy of another of the same plan (feasible by construction). Plans with repeated poses are near
-  optimal (Wu et al. Section 3.4) but out of reach of Gaussian mutation; at m = 12 this operator took
-  the hybrid from 0.0154 to 0.0150 mm. It is off where m/2 poses could not identify the
-  parameters.
+  copy of another of the same plan moved by the generation's mutation (and repaired as a mutation
+  is). Plans with poses close together are near optimal (Wu et al. Section 3.4 repeats poses
+  outright) but out of reach of Gaussian mutation of single experiments. A plan holds each pose
+  once (:mod:`testbed.planning.repeated_poses`; repeating is the repetition planner's), so the copy
+  is moved, and one that lands on a pose of its plan is undone. It is off where m/2 poses could
+  not identify the parameters.
+
+Every pose is rounded to the controller's resolution when it is drawn or mutated, so that the
+values are those of the poses the plan file holds.
 
 The criterion is any of the criteria registry (values computed by kinematics, no pool).
 """
@@ -37,6 +42,7 @@ from testbed.planning.planners.planner import (
     finish,
     require_positive,
 )
+from testbed.planning.repeated_poses import shared_poses
 from testbed.setting_values import check_real, check_whole, refuse
 
 
@@ -130,8 +136,10 @@ def _genetic_task(task) -> GeneticRun:
         child_f = force[pick, np.arange(m)]
         shrink = 1.0 - generation / evo.generations
         mutate = rng.random((n_child, m)) < evo.mutation
-        noise = rng.normal(size=child_q.shape) * (evo.mutation_scale * shrink * span)
-        new_q = np.clip(child_q + mutate[..., None] * noise, *problem.joint_bounds_rad)
+        spread = evo.mutation_scale * shrink * span
+        noise = rng.normal(size=child_q.shape) * spread
+        new_q = problem.robot.round_to_controller(
+            np.clip(child_q + mutate[..., None] * noise, *problem.joint_bounds_rad))
         new_f = child_f
         if problem.loaded:
             load_noise = rng.normal(size=(n_child, m)) * evo.mutation_scale * shrink
@@ -144,13 +152,7 @@ def _genetic_task(task) -> GeneticRun:
         child_q = np.where(keep[..., None], new_q, child_q)
         child_f = np.where(keep, new_f, child_f)
         if duplicate:
-            # copy another experiment of the same plan: always feasible, and it lets the search
-            # reach plans with repeated poses, which Wu et al.'s Section 3.4 finds near-optimal
-            copy = rng.random((n_child, m)) < evo.duplication
-            source = rng.integers(0, m, size=(n_child, m))
-            rows = np.arange(n_child)[:, None]
-            child_q = np.where(copy[..., None], child_q[rows, source], child_q)
-            child_f = np.where(copy, child_f[rows, source], child_f)
+            child_q, child_f = _near_copies(problem, rng, child_q, child_f, evo.duplication, spread)
         elite = order[: evo.elite]
         q = np.concatenate([q[elite], child_q])
         force = np.concatenate([force[elite], child_f])
@@ -160,6 +162,26 @@ def _genetic_task(task) -> GeneticRun:
     evaluations = size + evo.generations * (size - evo.elite)
     return GeneticRun(q[best], force[best], float(values[best]), evaluations,
                       np.array([values[best]]), best_by_generation)
+
+
+def _near_copies(problem, rng, q, force, probability: float, spread):
+    """Plans (N, m, n) and loads (N, m) with experiments, each with ``probability``, replaced by
+    another of the same plan moved by a mutation of ``spread`` (n,) [rad]: it lets the search reach
+    plans with poses close together, which Wu et al.'s Section 3.4 finds near-optimal. A moved
+    copy that violates a constraint, or lands on a pose of its plan, is undone."""
+    n_plans, m = force.shape
+    copy = rng.random((n_plans, m)) < probability
+    source = rng.integers(0, m, size=(n_plans, m))
+    rows = np.arange(n_plans)[:, None]
+    moved = problem.robot.round_to_controller(np.clip(
+        q[rows, source] + rng.normal(size=q.shape) * spread, *problem.joint_bounds_rad))
+    keep = copy.copy()  # only the copies need checking (MuJoCo's collisions cost)
+    keep[copy] = problem.is_feasible(moved[copy], force[rows, source][copy])
+    while True:  # undo the copies that meet another pose, until none does (all undone: the plans)
+        clash = keep & shared_poses(np.where(keep[..., None], moved, q))
+        if not clash.any():
+            return np.where(keep[..., None], moved, q), np.where(keep, force[rows, source], force)
+        keep &= ~clash
 
 
 def _tournament(rng, values, n, size):

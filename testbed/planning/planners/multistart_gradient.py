@@ -12,10 +12,16 @@ together by projected Adam on f = log ρ0² + w·penalty with the analytic gradi
 - the step size decays on a cosine schedule over a fixed number of iterations;
 - each start keeps the best *feasible* plan it visited (its start is feasible, so there is one):
   every returned plan satisfies all constraints exactly, without a separate repair step. In a
-  cell, C7 (the SMR facing the tracker) is part of the penalty, and every ``_CELL_CHECK_EVERY``
-  steps MuJoCo checks each pose (C5-C7): a pose it refuses goes back to its value in the start's
-  best plan, so the iterate is feasible again and the search goes on from there, and only such
-  checked plans can become the best (pose-wise repair, as the GA reverts a mutated experiment).
+  cell, C7 (the SMR facing the tracker) is part of the penalty. Every ``_MUJOCO_CHECK_EVERY``
+  steps MuJoCo checks each pose (the robot's collisions with itself and the floor; C5-C7 in a
+  cell): a pose it refuses goes back to its value in the start's best plan, so the iterate is
+  feasible again and the search goes on from there, and only such checked plans can become the
+  best (pose-wise repair, as the GA reverts a mutated experiment);
+- the iterate moves freely, but it is scored at its poses rounded to the controller's resolution,
+  and those rounded poses are what a start keeps: the plan is the one scored. Two poses of a plan
+  that round to the same angles (the optimum pulls poses together, Wu et al. Section 3.4) are
+  kept distinct: the later goes back to its value in the start's best plan, which holds every pose
+  once (:mod:`testbed.planning.repeated_poses`).
 
 The log makes the search scale-free: ρ0² spans orders of magnitude between starts.
 """
@@ -38,9 +44,10 @@ from testbed.planning.planners.planner import (
     require_positive,
     task_sizes,
 )
+from testbed.planning.repeated_poses import distinct_plans, shared_poses
 from testbed.setting_values import check_real, check_whole
 
-_CELL_CHECK_EVERY = 10  # steps between MuJoCo's checks and repairs of every pose, in a cell
+_MUJOCO_CHECK_EVERY = 10  # steps between MuJoCo's checks and repairs of every pose
 
 
 @dataclass(frozen=True)
@@ -92,18 +99,21 @@ def descend(problem, q_rad: np.ndarray, force_N: np.ndarray, descent: Descent):
     moments = [np.zeros_like(q), np.zeros_like(q), np.zeros_like(s), np.zeros_like(s)]
     beta1, beta2, eps = 0.9, 0.999, 1e-12
     n = descent.iterations
-    in_cell = problem.feasibility.has_cell
+    rounded = problem.robot.round_to_controller
+    best_q = rounded(best_q)
     for it in range(n + 1):
         frac = it / max(n, 1)
         weight = descent.penalty_start * (descent.penalty_end / descent.penalty_start) ** frac
-        checked = in_cell and (it % _CELL_CHECK_EVERY == 0 or it == n)
+        checked = it % _MUJOCO_CHECK_EVERY == 0 or it == n
+        q, commanded, distinct = _keep_distinct(q, rounded(q), best_q, rounded)
         if checked and it > 0:  # repair: a pose MuJoCo refuses goes back to the best plan's
-            ok = problem.is_feasible(q, s * f_max)
+            ok = problem.is_feasible(commanded, s * f_max)
             q, s = np.where(ok[..., None], q, best_q), np.where(ok, s, best_s)
-        _, dq, ds, rho2, feasible = objective.search_terms(q, s * f_max, weight)
-        better = feasible & (rho2 < best) & (checked or not in_cell)
+            q, commanded, distinct = _keep_distinct(q, rounded(q), best_q, rounded)
+        _, dq, ds, rho2, feasible = objective.search_terms(commanded, s * f_max, weight)
+        better = feasible & distinct & (rho2 < best) & checked
         best = np.where(better, rho2, best)
-        best_q[better], best_s[better] = q[better], s[better]
+        best_q[better], best_s[better] = commanded[better], s[better]
         if it == n:
             break
         step = descent.step_rad * (descent.final_fraction + (1 - descent.final_fraction)
@@ -115,6 +125,22 @@ def descend(problem, q_rad: np.ndarray, force_N: np.ndarray, descent: Descent):
             s = np.clip(s - step * _adam(moments[2], moments[3], ds, it, beta1, beta2, eps),
                         0.0, 1.0)
     return best_q, best_s * f_max, np.sqrt(best), q.shape[0] * (n + 1)
+
+
+def _keep_distinct(q, commanded, best_q, rounded):
+    """The iterate (S, m, n) with each pose that rounds onto another pose of its plan back at its
+    value in the best plan (S, m, n), until none does; then its rounded poses and, shape (S,),
+    whether each plan holds every pose once (a start whose best plan does not is never kept)."""
+    for _ in range(q.shape[1]):
+        clash = shared_poses(commanded)
+        if not clash.any():
+            break
+        clash &= ~np.all(q == best_q, axis=-1)  # a pose at its best plan's value stays there
+        if not clash.any():
+            break
+        q = np.where(clash[..., None], best_q, q)
+        commanded = rounded(q)
+    return q, commanded, distinct_plans(commanded)
 
 
 def _adam(m1, m2, grad, it, beta1, beta2, eps):

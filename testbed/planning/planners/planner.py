@@ -22,6 +22,7 @@ from testbed.executors import Executor, make_executor
 from testbed.planning.objective import Objective
 from testbed.planning.plan import HISTORY_COLUMNS, GeneticHistory, HybridStages, Plan
 from testbed.planning.problem import PlanningProblem
+from testbed.planning.repeated_poses import distinct_plans, repeated_poses
 from testbed.pose_set import PoseSet
 from testbed.robot.wrench import Wrench
 from testbed.toml_io import read_table
@@ -147,8 +148,9 @@ def _best_of(candidates: list[Candidate]) -> Candidate:
 def finish(problem: PlanningProblem, planner: Planner, seed: int, candidates: list[Candidate],
            runner: TaskRunner, ga_history: GeneticHistory | None = None,
            hybrid_stages: HybridStages | None = None) -> Plan:
-    """Check the best of the tasks' candidates against every constraint and build the Plan
-    (with the stages the GA and the hybrid record, passed through).
+    """Check the best of the tasks' candidates against every constraint (its poses on the
+    controller's resolution, each once) and build the Plan (with the stages the GA and the hybrid
+    record, passed through).
 
     Raises:
         PlanningError: no feasible plan was found (with what to change).
@@ -160,11 +162,18 @@ def finish(problem: PlanningProblem, planner: Planner, seed: int, candidates: li
             f"{planner.name}: no plan that identifies {problem.parameters.names} was found; "
             f"raise the budget or m, or relax the constraints"
         )
-    q, force = best.q_rad, best.force_N
+    # the poses as the controller takes them: what was scored, and what the plan file holds
+    q, force = problem.robot.round_to_controller(best.q_rad), best.force_N
+    if not np.array_equal(q, best.q_rad):
+        raise PlanningError(f"{planner.name}: internal error, the best plan was scored on poses "
+                            f"off the controller's resolution")
     if not np.all(problem.is_feasible(q, force)):
         raise PlanningError(
             f"{planner.name}: internal error, the best plan violates the work-cell constraints"
         )
+    if not distinct_plans(q):
+        raise PlanningError(f"{planner.name}: internal error, the best plan holds a pose twice "
+                            f"(poses {', '.join(str(i + 1) for i in np.flatnonzero(repeated_poses(q)))})")
     objective = Objective(problem)
     experiments = PoseSet(q, Wrench(problem.force_vectors(force), np.zeros((len(q), 3)))
                           ).each_target(problem.target_indices)
