@@ -1,4 +1,5 @@
-"""``python -m testbed check``: a plan's poses against the work cell, per pose and per constraint."""
+"""``python -m testbed check``: a plan's poses against the work cell, or the robot's collision model
+without one, per pose and per constraint."""
 
 from __future__ import annotations
 
@@ -49,9 +50,14 @@ def test_a_users_cell_comes_from_a_configuration(tmp_path, capsys):
     assert "\npose 1: C7 acceptance:" in out and "C5 collision:" not in out
 
 
+def test_a_scenario_without_a_cell_checks_the_robots_collision_model(tmp_path, capsys):
+    assert main(["--plan", plan(tmp_path, SEEN), "--scenario", "geometric"]) == 0
+    out = capsys.readouterr().out
+    assert "1 poses of kr270.xml in 'geometric' (no work cell" in out
+    assert out.endswith("1 of 1 poses keep the robot's collision clearance\n")
+
+
 def test_bad_input_is_refused_with_a_message(tmp_path, capsys):
-    assert main(["--plan", plan(tmp_path, SEEN), "--scenario", "geometric"]) == 2
-    assert "the 'geometric' scenario has no work cell" in capsys.readouterr().err
     assert main(["--plan", plan(tmp_path, SEEN)]) == 2
     assert "give the scenario: --scenario NAME" in capsys.readouterr().err
     assert main(["--plan", plan(tmp_path, "29.7,-60,60,0,-60\n", header="q1_deg,q2_deg,q3_deg,"

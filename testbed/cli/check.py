@@ -1,22 +1,31 @@
-"""``python -m testbed check``: whether every pose of a plan keeps the work cell's constraints C5-C7.
+"""``python -m testbed check``: whether every pose of a plan keeps the robot's collision model and the
+work cell's constraints C5-C7.
 
+    python -m testbed check --plan plan.csv --scenario geometric [--robot PATH]
     python -m testbed check --plan plan.csv --scenario cell [--robot PATH]
     python -m testbed check --plan plan.csv --config campaign.toml
 
-Prints, per pose, the margin of C5 (collisions: robot with the cell, links with each other, with
-the cell's clearance), C6 (the beam's line of sight from the tracker head to the SMR) and C7 (the
-beam within the SMR's acceptance half-angle, and the tracker's elevation range where the scenario
-gives one), then why each failing pose fails. Any plan in the plan's column format is checked,
-including one made elsewhere; the poses are checked as commanded (the loads, which deflect the
-arm by millimetres, are not applied). The cell is the scenario's (``--scenario``, e.g. ``cell``)
-or a campaign configuration's ``[cell]`` and ``[tracker]`` (``--config``).
+In a scenario without a cell, prints per pose the margin of the robot's own collision model: its
+links that are not adjacent, and the floor, at least the 20 mm clearance apart
+(:mod:`testbed.cell.robot_collisions`). In a scenario with a cell, the margins of C5 (collisions:
+robot with the cell, links with each other and the floor, with the cell's clearance), C6 (the
+beam's line of sight from the tracker head to the SMR) and C7 (the beam within the SMR's acceptance
+half-angle, and the tracker's elevation range where the scenario gives one). Then why each failing
+pose fails, and notes on poses off the controller's resolution and poses held twice (what the
+planners never write). Any plan in the plan's column format is checked, including one made
+elsewhere; the poses are checked as commanded (the loads, which deflect the arm by millimetres,
+are not applied). The cell is the scenario's (``--scenario``, e.g. ``cell``) or a campaign
+configuration's ``[cell]`` and ``[tracker]`` (``--config``).
 
-Exit status 0 when every pose keeps C5-C7, 1 when one does not (see :mod:`testbed.cli.common`).
+Exit status 0 when every pose keeps the constraints, 1 when one does not (see
+:mod:`testbed.cli.common`).
 """
 
 from __future__ import annotations
 
 import argparse
+
+import numpy as np
 
 from testbed.cli.common import CHECK_FAILED, reports_errors
 from testbed.cli.options import add_robot, add_scenario, add_table, scenario_on_robot
@@ -27,25 +36,80 @@ def build_parser() -> argparse.ArgumentParser:
                                      description=__doc__.split("\n")[0].split(": ", 1)[1])
     add_robot(parser)
     add_table(parser, "--plan", "checks")
-    add_scenario(parser, "with a work cell (cell) whose C5-C7 are checked")
+    add_scenario(parser, "whose collision clearance, or work cell (cell) and C5-C7, are checked")
     return parser
 
 
 @reports_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from testbed.cell import CellChecker, CellModel
     from testbed.pose_set import PoseSet
 
     scenario = scenario_on_robot(args)
     robot = scenario.robot
-    cell = CellModel.of(robot, scenario)
     plan = PoseSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
-    with CellChecker(cell) as checker:
-        result = checker.check(plan.q_rad)
-    for line in _report_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name):
+    if scenario.cell is None:
+        from testbed.cell.robot_collisions import RobotCollisions
+
+        result = RobotCollisions.cached(robot).check(plan.q_rad)
+        lines, ok = _collision_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name), \
+            result.collision_free.all()
+    else:
+        from testbed.cell import CellChecker, CellModel
+
+        with CellChecker(CellModel.of(robot, scenario)) as checker:
+            result = checker.check(plan.q_rad)
+        lines, ok = _report_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name), \
+            result.feasible.all()
+    for line in lines + _plan_notes(plan, robot):
         print(line)
-    return 0 if result.feasible.all() else CHECK_FAILED
+    return 0 if ok else CHECK_FAILED
+
+
+def _collision_lines(result, plan: str, scenario: str, robot: str) -> list[str]:
+    """The robot's collision model, one row per pose, the refusals, and the count."""
+    from testbed.cell import REPORT_RANGE_MM
+
+    lines = [f"collision check of {plan}: {len(result)} poses of {robot} in '{scenario}' (no work "
+             f"cell: its links that are not adjacent and the floor, clearance "
+             f"{result.clearance_mm:g} mm)",
+             f"{'pose':>5}  {'collision [mm]':>16}"]
+    for i in range(len(result)):
+        cell = _cell(result.margin_mm[i], result.collision_free[i], REPORT_RANGE_MM)
+        lines.append(f"{i + 1:>5}  {cell:>16}" + ("" if result.collision_free[i] else "   refused"))
+    lines += [result.failure(i) for i in np.flatnonzero(~result.collision_free)]
+    bad = int((~result.collision_free).sum())
+    lines.append(f"{len(result) - bad} of {len(result)} poses keep the robot's collision clearance"
+                 + ("" if not bad else f"; {bad} do not"))
+    return lines
+
+
+def _plan_notes(plan, robot) -> list[str]:
+    """Notes on poses off the controller's resolution and on poses held twice (not failures:
+    a controller takes the nearest step, and a repeated pose may be asked for)."""
+    from testbed.planning.repeated_poses import repeated_poses
+
+    notes = []
+    rounded = robot.round_to_controller(plan.q_rad)
+    off = np.flatnonzero(np.any(np.abs(robot.to_table_units(rounded - plan.q_rad)) > 1e-9, axis=1))
+    if len(off):
+        notes.append(f"note: {len(off)} of {len(plan)} poses (rows {_rows(off)}) are not multiples of the "
+                     f"controller's resolution ({_steps(robot)}): a controller takes the nearest "
+                     f"step, and the planners write poses on the steps")
+    twice = np.flatnonzero(repeated_poses(rounded))
+    if len(twice):
+        notes.append(f"note: rows {_rows(twice)} repeat an earlier pose (at the controller's "
+                     f"resolution): the planners hold each pose once unless repetition is asked")
+    return notes
+
+
+def _rows(index) -> str:
+    return ", ".join(str(i + 1) for i in index)
+
+
+def _steps(robot) -> str:
+    steps = np.unique(robot.controller_resolution_deg)
+    return ", ".join(f"{s:g}" for s in steps) + (" deg" if not robot.prismatic.any() else " deg/mm")
 
 
 def _report_lines(result, plan: str, scenario: str, robot: str) -> list[str]:

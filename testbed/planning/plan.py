@@ -1,7 +1,8 @@
 """A plan: the experiments a planner chose, what they are worth, and how they were found.
 
 ``Plan.write("plan.csv")`` writes the experiments in the column format of the measure command (the
-robot's joint columns, ``q1_deg … qn_deg``, then the loads) and ``plan.json`` beside it (ρ0,
+robot's joint columns, ``q1_deg … qn_deg``, multiples of the controller's resolution, then the
+loads) and ``plan.json`` beside it (ρ0,
 conditioning, planner, settings, seed, evaluations, wall time, the convergence history, the robot's
 model file and, for the GA and the hybrid, the GA's best value per generation), both atomically.
 
@@ -25,6 +26,8 @@ from testbed.pose_set import PoseSet
 from testbed.robot.robot_model import RobotModel, model_label
 
 HISTORY_COLUMNS = ("evaluations", "time_s", "best")
+_STEP_ROUND_OFF = 1e-6  # of a step: a value this near a multiple of the resolution is on it
+_DECIMALS = 12  # a multiple of the resolution, written to the digits of its decimal steps
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compare fields, not objects
@@ -161,7 +164,7 @@ class Plan:
         """Write ``plan.csv`` and ``plan.json`` beside it; returns both paths."""
         path_csv = Path(path_csv)
         path_json = path_csv.with_suffix(".json")
-        write_csv(path_csv, self.experiments.to_frame(self.robot))
+        write_csv(path_csv, _on_controller_steps(self.experiments.to_frame(self.robot), self.robot))
         write_json(path_json, self.metadata())
         return path_csv, path_json
 
@@ -183,6 +186,18 @@ class Plan:
                        meta.get("outcomes", {}), _read_ga_history(meta), robot=robot)
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
             raise InputError(f"{path_json} is not a plan's metadata: {exc}") from exc
+
+
+def _on_controller_steps(frame: pd.DataFrame, robot: RobotModel) -> pd.DataFrame:
+    """The table with each joint value a planner rounded to the controller's resolution written as
+    that multiple of it (``12.345``, not the ``12.345000000000001`` of its trip through radians);
+    a value off the steps (a plan made elsewhere) is written as it is."""
+    frame = frame.copy()
+    for column, step in zip(robot.joint_columns, robot.controller_resolution_deg, strict=True):
+        steps = frame[column].to_numpy() / step
+        on_step = np.abs(steps - np.rint(steps)) < _STEP_ROUND_OFF
+        frame[column] = np.where(on_step, np.round(np.rint(steps) * step, _DECIMALS), frame[column])
+    return frame
 
 
 def _read_ga_history(meta: dict) -> GeneticHistory | None:
