@@ -25,7 +25,7 @@ def test_a_plan_that_keeps_the_cell_passes_with_every_margin(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "2 poses of kr270.xml in the cell of 'cell' (clearance 20 mm, beam clearance 10 mm" in out
     assert re.search(r"\n    1 +>= \+50 ok +\+\d+\.\d ok +\+17\.8 ok\n", out)
-    assert out.endswith("2 of 2 poses keep C5-C7\n")
+    assert "\n2 of 2 poses keep C5-C7\nnote: rows 2 repeat an earlier pose" in out
 
 
 def test_failing_poses_are_refused_naming_the_constraint_and_exit_1(tmp_path, capsys):

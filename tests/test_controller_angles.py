@@ -191,13 +191,18 @@ def test_sampling_and_the_checks_keep_the_controllers_j3_range(rng):
     q = feasibility.sample_configurations(rng, 3000)
     j3 = _controller_by_hand(q)[:, 2]
     assert np.all((j3 >= J3_RANGE_DEG[0]) & (j3 <= J3_RANGE_DEG[1]))
-    assert j3.min() < -120 and j3.max() > 170  # the range binds, the sampler still covers it
+    # the range binds at the top, the sampler still covers it; at the bottom the floor binds
+    # first (no pose of 200,000 random ones below J3 = -118° keeps the wrist off it), few poses
+    # come near that, and the sampler reaches them
+    assert j3.min() < -100 and j3.max() > 170
     outside = np.deg2rad([[0, 60, -75, 0, 0, 0], [0, -50, 135, 0, 0, 0]])  # J3 -135 and 185
     inside = np.deg2rad([[0, 60, -70, 0, 0, 0], [0, -40, 135, 0, 0, 0]])  # J3 -130 and 175
     box = np.all((outside >= FANUC.lower_rad) & (outside <= FANUC.upper_rad))
     assert box  # only the controller's range refuses these
-    np.testing.assert_array_equal(feasibility.is_feasible(np.vstack([outside, inside])),
-                                  [False, False, True, True])
+    limits = feasibility.robot.controller.limit_values(np.vstack([outside, inside]))
+    np.testing.assert_array_equal(np.any(limits > 0, axis=1), [True, True, False, False])
+    np.testing.assert_array_equal(feasibility.is_feasible(np.vstack([outside[1:], inside[1:]])),
+                                  [False, True])  # J3 -130 puts the wrist through the floor
     values = feasibility.constraint_values(outside)
     assert np.max(values, axis=-1) == pytest.approx(np.deg2rad([3.0, 5.0]), abs=1e-12)
 
