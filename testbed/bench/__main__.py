@@ -13,6 +13,8 @@ TOPICS = {
     "criterion": "rho0 evaluations per second and a 1,000-trial Monte-Carlo validation",
     "planners": "every planner on the geometric scenario next to Wu et al.'s Tables 1-3",
     "cell": "cell checks (collisions, line of sight, SMR acceptance) per second, one core and threads",
+    "collisions": "the robot's own collision checks (its links, the floor) per second, one core",
+    "planned-poses": "every planner's poses against the collision clearance, the steps, repeats",
 }
 
 
@@ -24,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
         for name, text in TOPICS.items():
             print(f"  {name:<11} {text}", file=sys.stderr)
         return 2
-    return importlib.import_module(f"testbed.bench.{argv[0]}").main(argv[1:])
+    return importlib.import_module(f"testbed.bench.{argv[0].replace('-', '_')}").main(argv[1:])
 
 
 if __name__ == "__main__":
