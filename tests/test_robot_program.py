@@ -8,6 +8,7 @@ fault it names.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import re
 
@@ -27,6 +28,7 @@ from testbed.program.transitions import TransitionPlanner
 from testbed.program.travel_time import axis_speeds_rad_s, ptp_time_matrix_s, ptp_time_s
 from testbed.resolution import resolve
 from testbed.robot.robot_model import ASSETS_DIR, KR270_MJCF, load_robot
+from testbed.scenario.cell_spec import Sphere
 
 PLAN = ASSETS_DIR.parent / "results" / "example-cell" / "plan.csv"
 FANUC = ASSETS_DIR / "fanuc_r2000ic_165f" / "r2000ic_165f.xml"
@@ -327,7 +329,7 @@ def test_a_fanuc_plan_exports_as_the_neutral_csv_in_its_controllers_angles(tmp_p
     fanuc = load_robot(FANUC)
     scenario = resolve("cell", fanuc)
     q, force = PlanningProblem(scenario, 12).sample_experiments(np.random.default_rng(5), 200)
-    # poses on home's side of the θ3 bands no move crosses (the next test)
+    # five poses of one θ3 range (-40° to -3°), so that the tour's moves between them stay short
     keep = np.flatnonzero((q[:, 2] > np.deg2rad(-40)) & (q[:, 2] < np.deg2rad(-3)))[:5]
     q, force = q[keep], force[keep]
     plan = PoseSet(q, Wrench(np.column_stack([np.zeros((5, 2)), -force]), np.zeros((5, 3))))
@@ -347,11 +349,14 @@ def test_a_fanuc_plan_exports_as_the_neutral_csv_in_its_controllers_angles(tmp_p
 
 
 def test_a_move_no_via_point_frees_is_refused_naming_the_poses_and_the_collision():
-    """The FANUC's link_2 and link_4 capsules come within the cell's 20 mm clearance whatever the
-    other joints while θ3 passes about 4°-35° (and 99°-135°): no move from home (θ3 = 0) to
-    θ3 = 60° keeps the clearance, and the tour says so."""
+    """A ball hangs where the FANUC's wrist passes while θ3 goes from home's 0° to 60°, the other
+    joints at home: both ends keep the cell's clearance, but every via point retracting towards
+    home (home itself is the move's start) lies on that same sweep, so no move keeps it, and the
+    tour says so."""
     fanuc = load_robot(FANUC)
-    cell = CellModel.of(fanuc, resolve("cell", fanuc))
+    scenario = resolve("cell", fanuc)
+    cell = CellModel.cached(fanuc, dataclasses.replace(
+        scenario.cell, spheres=(Sphere("ball", (1500.0, 0.0, 2690.0), 100.0),)), scenario.tracker)
     q = fanuc.keyframes["home"].copy()
     q[2] = np.deg2rad(60.0)
     with CellChecker(cell) as checker:
@@ -362,7 +367,7 @@ def test_a_move_no_via_point_frees_is_refused_naming_the_poses_and_the_collision
         planner = TransitionPlanner(checker, fanuc, fanuc.keyframes["home"],
                                     axis_speeds_rad_s(fanuc, 100.0), ProgramSettings())
         with pytest.raises(InputError, match=r"the move up the elbow is not free \(at \d+ % of "
-                                             r"the way: C5 collision: link_2 .* and link_4"):
+                                             r"the way: C5 collision: sphere 'ball' and "):
             planner.transition(fanuc.keyframes["home"], q, "up the elbow")
 
 
