@@ -20,8 +20,8 @@ together by projected Adam on f = log ρ0² + w·penalty with the analytic gradi
 - the iterate moves freely, but it is scored at its poses rounded to the controller's resolution,
   and those rounded poses are what a start keeps: the plan is the one scored. Two poses of a plan
   that round to the same angles (the optimum pulls poses together, Wu et al. Section 3.4) are
-  kept distinct: the later goes back to its value in the start's best plan, which holds every pose
-  once (:mod:`testbed.planning.repeated_poses`).
+  kept distinct: they go back to their values in the start's best plan, which holds every pose
+  once (:mod:`testbed.planning.repeated_poses`), and the search goes on from there.
 
 The log makes the search scale-free: ρ0² spans orders of magnitude between starts.
 """
