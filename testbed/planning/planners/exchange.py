@@ -7,9 +7,10 @@ algorithm then sweeps the plan's positions, replacing each experiment by the poo
 lowers the criterion most (every candidate evaluated in one batch, from the precomputed B only,
 without kinematics; for ρ0 by a rank-r update of the rest of the plan,
 :func:`~testbed.criteria.rho0.rho0_mm_one_replaced`, and the best candidate's value then
-recomputed in full), until a full sweep improves nothing. Repeated experiments are allowed, as in
-Wu et al.'s Section 3.4. Loaded experiments in the pool carry the full rated load, the most
-informative one. Works with every criterion of the registry.
+recomputed in full), until a full sweep improves nothing. A plan holds each pool member once
+(:mod:`testbed.planning.repeated_poses`): repeated experiments, which Wu et al.'s Section 3.4
+finds near-optimal, are the repetition planner's to ask for. Loaded experiments in the pool carry
+the full rated load, the most informative one. Works with every criterion of the registry.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 
 from testbed.criteria.registry import RHO0, criterion_values
 from testbed.criteria.rho0 import rho0_mm_one_replaced
+from testbed.errors import PlanningError
 from testbed.estimator.information import blind_columns, blind_plans
 from testbed.executors import spawn_streams
 from testbed.planning.objective import Objective
@@ -53,6 +55,9 @@ class Exchange(Planner):
                          starts_per_task=self.starts_per_task)
 
     def plan(self, problem, seed, executor=None, progress=None):
+        if self.pool < problem.m:
+            raise PlanningError(f"{self.name}: pool = {self.pool} experiments cannot fill a plan of "
+                                f"m = {problem.m} distinct ones; set pool to at least {problem.m}")
         pool_stream, start_stream = spawn_streams(seed, 2)
         q, force = problem.sample_experiments(np.random.default_rng(pool_stream), self.pool)
         if problem.loaded:
@@ -98,13 +103,15 @@ def _exchange_task(task) -> Candidate:
 
     finals, plans, evaluations = [], [], 0
     for _ in range(n):
-        chosen = rng.integers(0, size, size=m)
+        chosen = rng.choice(size, size=m, replace=False)
         value = float(values(pool_b[chosen][None])[0])
         evaluations += 1
         for _ in range(sweeps):
             improved = False
             for position in range(m):
-                best = int(np.argmin(scores(chosen, position)))
+                candidates = scores(chosen, position)
+                candidates[np.delete(chosen, position)] = np.inf  # each pool member once
+                best = int(np.argmin(candidates))
                 evaluations += size
                 trial = chosen.copy()
                 trial[position] = best
