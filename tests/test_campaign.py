@@ -22,7 +22,8 @@ FILES = ["config.toml", "truth.json", "plan.csv", "plan.json", "measurements.csv
 FEW_RANDOM_PLANS = '[plan]\nplanner = "random"\nsettings = { plans = 20, plans_per_task = 20 }\n'
 QUICK = {"plan": {"settings": {"runs": 6, "evolution": {"generations": 8},
                                "descent": {"iterations": 50}}},
-         "validation": {"trials": 200, "chunk_trials": 50}, "run": {"workers": 1, "render": False}}
+         "validation": {"trials": 200, "chunk_trials": 50}, "run": {"workers": 1, "render": False,
+                                                                 "export": False}}
 
 
 def quick_config(scenario: str, seed: int = 3):
@@ -123,7 +124,7 @@ def test_an_unmodelled_gravity_study_stops_at_identification_unless_accepted(tmp
     misses something); with ``[validation] accept_residuals`` the campaign runs and its report
     says by how much the prediction fails."""
     study = ("[scenario]\nname = 'combined'\n[truth]\ngravity = true\n" + FEW_RANDOM_PLANS
-             + "[validation]\ntrials = 40\n[run]\nrender = false\n")
+             + "[validation]\ntrials = 40\n[run]\nrender = false\nexport = false\n")
     argv = ["--quick", "--m", "8", "--workers", "1"]
     refused = tmp_path / "refused"
     assert main(["--config", write_config(tmp_path, study), *argv, "--out", str(refused)]) == 2

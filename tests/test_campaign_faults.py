@@ -239,7 +239,7 @@ def test_worker_processes_forked_under_the_lock_do_not_hold_it(tmp_path):
 
 # Where KILLER kills, in the order a campaign reaches them.
 KILL_POINTS = ["setup", "truth", "plan-half", "plan", "measure", "identify", "chunk-write", "chunk",
-               "validate", "render", "report"]
+               "validate", "render", "export", "report"]
 
 
 def test_a_campaign_killed_at_each_stage_in_turn_resumes_to_the_uninterrupted_numbers(

@@ -119,7 +119,7 @@ def test_a_signal_stops_a_plan_and_every_worker(start, tmp_path, signum, status,
 
 def test_sigterm_stops_a_campaign_and_every_worker(start, tmp_path):
     out = tmp_path / "campaign"
-    process = start(["testbed.campaign", "--quick", "--no-render", "--workers", "2", "--out",
+    process = start(["testbed.campaign", "--quick", "--no-render", "--no-export", "--workers", "2", "--out",
                      str(out)])
     workers = workers_of(process)
     process.terminate()

@@ -36,7 +36,7 @@ from testbed.robot.wrench import Wrench
 
 M, PLANS, SEED = 12, 10, 7
 QUICK = ["--quick", "--scenario", "geometric", "--m", "6", "--trials", "2", "--seed", "5",
-         "--workers", "1", "--no-render"]
+         "--workers", "1", "--no-render", "--no-export"]
 
 
 def _estimators_rho0(scenario, q_rad, force_N, robot):

@@ -341,7 +341,7 @@ def test_resume_after_the_default_robot_file_changed_is_refused_naming_it(
     kr270 = Path(shutil.copy(robot_model.KR270_MJCF, tmp_path / "kr270.xml"))
     monkeypatch.setattr(robot_model, "KR270_MJCF", kr270)  # the default robot, a copy to edit
     config = write(tmp_path / "c.toml", SMALL_CAMPAIGN.replace("workers = 1", "workers = 1\n"
-                                                                "render = false"))
+                                                                "render = false\nexport = false"))
     out = tmp_path / "campaign"
 
     def stop_after_one(done: int) -> None:

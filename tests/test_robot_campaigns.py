@@ -30,7 +30,7 @@ def test_quick_campaign_of_a_new_robot_predicts_its_monte_carlo_error(tmp_path, 
     out, config = tmp_path / name, tmp_path / "few_plans.toml"
     config.write_text(FEW_RANDOM_PLANS)
     assert main(["--config", str(config), "--robot", str(ASSET_ARMS[name]), "--quick", "--trials",
-                 "100", "--no-render", "--out", str(out)]) == 0
+                 "100", "--no-render", "--no-export", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     low, high = summary["rho0_ci95_mm"]
     assert low <= summary["rho0_predicted_mm"] <= high
@@ -78,7 +78,7 @@ def test_a_robot_named_in_the_toml_is_relative_to_its_folder_and_resumes(tmp_pat
     config = tmp_path / "cell" / "campaign.toml"
     config.write_text('[robot]\nmodel = "arm/ur5e.xml"\n[scenario]\nname = "geometric"\n'
                       + FEW_RANDOM_PLANS.replace("[plan]\n", "[plan]\nm = 12\n")
-                      + '[validation]\ntrials = 20\n[run]\nworkers = 1\nrender = false\n')
+                      + '[validation]\ntrials = 20\n[run]\nworkers = 1\nrender = false\nexport = false\n')
     out = tmp_path / "out"
     assert main(["--config", str(config), "--out", str(out)]) == 0
     written = read_toml(out / "config.toml")["robot"]["model"]

@@ -46,6 +46,8 @@ def _parser() -> argparse.ArgumentParser:
                         help="results folder (default results/<scenario>-<UTC timestamp>)")
     parser.add_argument("--quick", action="store_true", help="small budgets for a first look")
     parser.add_argument("--no-render", action="store_true", help="skip the pose snapshots")
+    parser.add_argument("--no-export", action="store_true",
+                        help="skip what goes back to the robot (the measuring program in program/)")
     parser.add_argument("--resume", action="store_true",
                         help="finish the interrupted campaign in --out with its saved configuration")
     return parser
@@ -113,9 +115,11 @@ def resolved_config(args: argparse.Namespace):
 
 
 def run_options(args: argparse.Namespace) -> dict:
-    """The ``[run]`` keys the options give (``--workers``, ``--dask``, ``--no-render``): how a
+    """The ``[run]`` keys the options give (``--workers``, ``--dask``, ``--no-render``,
+    ``--no-export``): how a
     campaign runs, not what it computes, so a resumed one takes them too."""
-    given = {"workers": args.workers, "dask": args.dask, "render": False if args.no_render else None}
+    given = {"workers": args.workers, "dask": args.dask, "render": False if args.no_render else None,
+             "export": False if args.no_export else None}
     return {key: value for key, value in given.items() if value is not None}
 
 

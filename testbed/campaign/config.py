@@ -117,12 +117,14 @@ class RunSection:
         workers: Local processes, >= 0; 0 for all cores.
         dask: Scheduler address of an existing Dask cluster, "" for local processes.
         render: Whether to render the poses offscreen.
+        export: Whether to write what goes back to the robot: the measuring program.
     """
 
     seed: int = 0
     workers: int = 0
     dask: str = ""
     render: bool = True
+    export: bool = True
 
     def __post_init__(self) -> None:
         check_whole("[run] seed", self.seed, 0, "give a non-negative integer")

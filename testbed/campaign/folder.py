@@ -22,7 +22,7 @@ FILES = {
     "plan": "plan.csv", "plan_json": "plan.json", "measurements": "measurements.csv",
     "identified": "identified.csv", "registration": "registration.txt", "chunks": "mc_chunks",
     "trials": "mc_trials.csv",
-    "summary": "summary.json", "snapshots": "snapshots",
+    "summary": "summary.json", "snapshots": "snapshots", "program": "program",
 }
 # A file a killed run was writing (testbed.atomic's temporary name); never a result.
 _PARTIAL = re.compile(r"^\..+\.tmp$")

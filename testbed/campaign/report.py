@@ -140,6 +140,9 @@ def _sections(inputs: ReportInputs):
             ), registration, None
         if "convergence" in images:
             yield "Planner convergence", None, None, ("figures/convergence.png", images["convergence"])
+        program = s.get("program")
+        if program is not None:
+            yield "Measuring tour", *_tour_section(program, sheet is not None), None
         crit = pd.DataFrame({"criterion": list(inputs.criteria), "value": list(inputs.criteria.values())})
         yield "Classical criteria of the plan", (
             "For comparison with ρ0: the design-of-experiments criteria the literature optimises."
@@ -181,6 +184,25 @@ def _headline(s: dict) -> tuple[pd.DataFrame, str]:
         f"calibration): {why_it_fails(s)}; see the parameters below."
     )
     return headline, verdict
+
+
+def _tour_section(program: dict, snapshots: bool) -> tuple[str, pd.DataFrame | None]:
+    """The measuring program's paragraph with its order of visits (the plan's poses, as numbered
+    in the plan table and the snapshots), or why there is none; no table."""
+    if "refused" in program:
+        return f"No measuring program was written: {program['refused']}.", None
+    seen = "the snapshots' and the plan table's numbers" if snapshots else "the plan table's numbers"
+    text = (f"program/ holds the plan as a robot program ({', '.join(program['files'])}): its poses "
+            f"in the order given last ({seen}), from home back to home, {program['method']}; every "
+            f"move checked against {program['checked_in']} along its path, {program['via_points']} "
+            f"via point(s) where a straight move is not free. Measuring time "
+            f"{program['measuring_s']:.1f} s: moves {program['move_s']:.1f} s at "
+            f"{program['velocity_percent']:g} % of the axes' speed limits (the straight-move tour "
+            f"{program['straight_ptp_s']:.1f} s, lower bound {program['lower_bound_s']:.1f} s) and "
+            f"{program['settle_s']:g} s settling + {program['measure_s']:g} s reading per pose; "
+            f"{program['load_changes']} load change(s) by the operator, not timed.")
+    order = " → ".join(map(str, program["order"]))
+    return f"{text} Order of the poses: home → {order} → home.", None
 
 
 def _registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:

@@ -1,4 +1,5 @@
-"""One campaign, stage by stage: truth → plan → measure → identify → validate → render → report.
+"""One campaign, stage by stage: truth → plan → measure → identify → validate → render → export
+→ report.
 
 A run owns its folder (:mod:`testbed.campaign.folder`) for as long as it lasts. A stage recorded
 there (:mod:`testbed.campaign.record`) is not run again, so an interrupted campaign resumes where it
@@ -113,7 +114,7 @@ class Campaign:
             record = self._open_record()
             stages = {"truth": self._truth, "plan": self._plan, "measure": self._measure,
                       "identify": self._identify, "validate": lambda: self._validate(record, on_chunk),
-                      "render": self._render}
+                      "render": self._render, "export": self._export}
             for name in STAGES:
                 if name in record.stages:
                     continue
@@ -249,6 +250,16 @@ class Campaign:
                        "renders them (or run with --no-render)")
             return _UNFINISHED
         return {"rendered": len(paths)}
+
+    def _export(self):
+        if not self.config.run.export:
+            return {"program": {"refused": "not asked for ([run] export = false, --no-export)"}}
+        from testbed.campaign.export import write_program
+
+        details = write_program(self._experiments(), self.scenario, self.folder.program)
+        if "refused" in details["program"]:
+            self._note(f"no measuring program: {details['program']['refused']}")
+        return details
 
     # --- results ------------------------------------------------------------------------------
 

@@ -62,6 +62,8 @@ def campaign_summary(config: CampaignConfig, folder: CampaignFolder, validation,
         "criteria": classical,
         "plan_rho0_mm": plan_meta["rho0_mm"],
     }
+    if "export" in record["stages"]:
+        summary["program"] = record["stages"]["export"]["program"]
     for name, stage in record["stages"].items():
         summary[f"time_{name}_s"] = stage["time_s"]
     summary["versions"] = _library_versions()

@@ -112,8 +112,17 @@ class MeasuringTour:
                 f"by the operator, not timed")
 
 
-def plan_tour(plan: PoseSet, cell: CellModel, settings: ProgramSettings | None = None) -> MeasuringTour:
+def plan_tour(plan: PoseSet, cell: CellModel, settings: ProgramSettings | None = None,
+              beam: bool = True) -> MeasuringTour:
     """The measuring tour of a plan in a cell.
+
+    Args:
+        plan: The poses to measure.
+        cell: The cell the poses and moves are checked in.
+        settings: Speed, waits, sampling; the defaults of :class:`ProgramSettings`.
+        beam: Whether the poses must keep the tracker's beam (C6, C7) as well as clear of
+            collisions (C5); False for a plan made without a cell, whose moves are checked against
+            the floor and the robot itself only.
 
     Raises:
         ModelFileError: the robot's file has no ``home`` keyframe or states no axis speeds.
@@ -128,7 +137,7 @@ def plan_tour(plan: PoseSet, cell: CellModel, settings: ProgramSettings | None =
     home = robot.keyframes[_HOME_KEY][: robot.n_joints]
     speeds = axis_speeds_rad_s(robot, settings.velocity_percent)
     with CellChecker(cell) as checker:
-        _check_poses(checker, plan.q_rad, home)
+        _check_poses(checker, plan.q_rad, home, beam)
         distinct, first_row, group = np.unique(plan.q_rad, axis=0, return_index=True,
                                                return_inverse=True)
         by_first = np.argsort(first_row)  # nodes numbered by first appearance in the plan
@@ -139,11 +148,14 @@ def plan_tour(plan: PoseSet, cell: CellModel, settings: ProgramSettings | None =
         return _assemble(plan, nodes, group, tour, planner, settings)
 
 
-def _check_poses(checker: CellChecker, q_rad: np.ndarray, home: np.ndarray) -> None:
+def _check_poses(checker: CellChecker, q_rad: np.ndarray, home: np.ndarray, beam: bool) -> None:
     poses = checker.check(q_rad)
-    if not poses.feasible.all():
+    forbidden = np.flatnonzero(~(poses.feasible if beam else poses.collision_free))
+    if forbidden.size:
+        refusals = (poses.refusal(i) if beam else f"pose {i + 1}: {poses.failures(i)[0]}"
+                    for i in forbidden)  # without the beam, C5's sentence comes first
         raise InputError("the cell forbids poses of the plan (row numbers as in the plan): "
-                         + "; ".join(poses.refusals()).replace("pose ", "row ")
+                         + "; ".join(refusals).replace("pose ", "row ")
                          + "; run python -m testbed check on the plan, and plan again in the cell")
     at_home = checker.check(home[None])
     if not at_home.collision_free[0]:

@@ -1,0 +1,77 @@
+"""What a campaign sends back to the robot: the measuring program in its folder and its report."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from testbed.campaign.__main__ import main
+from testbed.program.krl_syntax import check_module
+from testbed.robot.robot_model import load_robot
+
+Q = [f"q{i}_deg" for i in range(1, 7)]
+LOADS = ["fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"]
+CONFIG = ('[scenario]\nname = "{scenario}"\n[plan]\nplanner = "random"\nm = 8\n'
+          'settings = {{ plans = 20, plans_per_task = 20 }}\n[validation]\ntrials = 20\n'
+          '[run]\nseed = 5\nworkers = 1\nrender = false\n')
+
+
+@pytest.fixture(scope="module")
+def campaigns(tmp_path_factory):
+    runs = {}
+
+    def run(scenario: str, *options: str):
+        key = (scenario, options)
+        if key not in runs:
+            root = tmp_path_factory.mktemp(scenario)
+            (root / "c.toml").write_text(CONFIG.format(scenario=scenario))
+            assert main(["--config", str(root / "c.toml"), "--out", str(root / "out"),
+                         *options]) == 0
+            runs[key] = root / "out"
+        return runs[key]
+
+    return run
+
+
+@pytest.mark.parametrize("scenario", ["cell", "combined"])
+def test_the_campaign_writes_its_plan_as_a_measuring_program_in_the_tours_order(campaigns, scenario):
+    out = campaigns(scenario)
+    summary = json.loads((out / "summary.json").read_text())
+    program = summary["program"]
+    plan = pd.read_csv(out / "plan.csv")
+    assert sorted(program["order"]) == list(range(1, len(plan) + 1))  # every pose, once
+    steps = pd.read_csv(out / "program" / "calib_tour.csv")
+    poses = steps[steps["kind"] == "pose"]
+    assert poses["plan_row"].tolist() == program["order"]
+    assert steps["kind"].iloc[0] == steps["kind"].iloc[-1] == "home"
+    # the program's angles and loads are the plan's, row for row (the CSV keeps 17 digits)
+    np.testing.assert_allclose(poses[Q].to_numpy(), plan.loc[poses["plan_row"] - 1, Q].to_numpy(),
+                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(poses[LOADS].to_numpy(),
+                               plan.loc[poses["plan_row"] - 1, LOADS].to_numpy(), rtol=0, atol=1e-12)
+    # the time is the moves' plus a settling and a reading per pose
+    per_pose = program["settle_s"] + program["measure_s"]
+    assert program["measuring_s"] == pytest.approx(program["move_s"] + len(plan) * per_pose)
+    assert program["move_s"] == pytest.approx(steps["move_s"].sum())
+    expected = "the work cell" if scenario == "cell" else "the floor and the robot itself"
+    assert program["checked_in"] == expected
+    report = (out / "report.md").read_text()
+    assert "## Measuring tour" in report
+    assert "home → " + " → ".join(map(str, program["order"])) + " → home" in report
+
+
+def test_the_kr270_campaign_program_is_a_krl_module_that_passes_the_syntax_check(campaigns):
+    out = campaigns("cell")
+    src = (out / "program" / "calib_tour.src").read_text()
+    dat = (out / "program" / "calib_tour.dat").read_text()
+    module = check_module(src, dat, "CALIB_TOUR", load_robot(None))
+    assert not module.problems
+
+
+def test_no_export_writes_no_program_and_the_report_says_so(campaigns):
+    out = campaigns("combined", "--no-export")
+    assert not (out / "program").exists()
+    assert "No measuring program was written: not asked for" in (out / "report.md").read_text()
