@@ -5,11 +5,18 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import numpy as np
-import pytest
+# One BLAS thread per process, set before numpy loads its library: the suite runs two workers on
+# two cores (pyproject.toml), and each worker's default thread pool fights the other's for them
+# (a 1800 x 50 QR took 130-270 ms with the pools, 8 ms on one thread). The commands the tests
+# start inherit it. A user's setting wins.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
-from testbed.estimator.serial_chain import SerialChain
-from testbed.robot.robot_model import load_robot
+import numpy as np  # noqa: E402  (after the thread setting)
+import pytest  # noqa: E402
+
+from testbed.estimator.serial_chain import SerialChain  # noqa: E402
+from testbed.robot.robot_model import load_robot  # noqa: E402
 
 
 @pytest.fixture(scope="session")
