@@ -11,6 +11,7 @@ sum of the experiments' times.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import json
 import os
@@ -23,7 +24,8 @@ from testbed.cli.common import reports_errors
 
 # Cheap ones first, so that a failure surfaces early; Table 1-3 (the longest) last.
 EXPERIMENTS = ("table4_repetition", "figure1_ga", "figure2_hybrid", "unmodelled_errors",
-               "frames_and_tracker", "cell_constraints", "criteria_comparison", "table1_efficiency")
+               "frames_and_tracker", "real_style", "cell_constraints", "criteria_comparison",
+               "table1_efficiency")
 
 
 @reports_errors
@@ -55,8 +57,9 @@ def _run(options, only: list[str]) -> int:
         print(f"{name}: {'quick' if options.quick else 'full'} budgets -> {options.out}", flush=True)
         load[name] = round(os.getloadavg()[0], 2)
         begin = time.perf_counter()
+        module = importlib.import_module(f"experiments.{name}")
         with IntervalProgress(name):
-            importlib.import_module(f"experiments.{name}").run(options)
+            module.run(_options_of(module, options))
         times[name] = round(time.perf_counter() - begin, 1)
         record_results(options.out)  # a run killed later still knows these files as its own
         print(f"{name}: {times[name]:.1f} s", flush=True)
@@ -78,6 +81,13 @@ def _run(options, only: list[str]) -> int:
     report.write_paper_report(options.out)
     print(f"all experiments: {total:.1f} s; report {options.out / 'REPORT.md'}")
     return 0
+
+
+def _options_of(module, options):
+    """The options an experiment runs with: an experiment that writes a whole dataset and report
+    of its own (``FOLDER``) writes them into that subfolder, beside the paper's tables."""
+    folder = getattr(module, "FOLDER", None)
+    return options if folder is None else dataclasses.replace(options, out=options.out / folder)
 
 
 def _commit() -> str | None:

@@ -16,11 +16,15 @@ Which rows are kept back (:class:`Folds`, one :class:`Fold` per set held out tog
   blocks first appear, and the others fitted. On axis-by-axis sweeps this asks whether the model
   fitted to the other sweeps predicts a whole sweep it never saw, where drawn rows sit between
   fitted neighbours of their own sweep.
-- k-fold (``--folds K``): every row held out once, in K folds. The rows are dealt in turn, row i
-  to fold i mod K, in the file's order or, with a seed, in an order drawn with it
-  (``default_rng(seed).permutation(m)``); with a block column the deal goes block by block, so that
-  every fold holds ⌊b/K⌋ or ⌈b/K⌉ of the b rows of every block (stratified) and every fold's fit
-  still sees every sweep. Folds are never contiguous runs of the file: on sweep data those are
+- k-fold (``--folds K``): every row held out once, in K folds. The poses are dealt in turn, pose
+  i to fold i mod K, in the order they first appear in the file or, with a seed, in an order drawn
+  with it (``default_rng(seed).permutation(poses)``), and every row goes with its pose
+  (:func:`pose_numbers`: the rows of one pose and load, its targets and repeats, are held out
+  together; a fit that sees the pose through another SMR has taken up part of that pose's own
+  error, and its held-out residual would understate the error at a new pose). With one row a
+  pose, pose i is row i. With a block column the deal goes block by block, so that every fold
+  holds ⌊b/K⌋ or ⌈b/K⌉ of the b poses of every block (stratified) and every fold's fit still
+  sees every sweep. Folds are never contiguous runs of the file: on sweep data those are
   whole sweep ends, an extrapolation that the block holdout asks for by name.
 
 All three are deterministic: a seed in, the same folds out.
@@ -43,13 +47,37 @@ exactly so were the coordinates independent; they correlate a little, within a r
 J_i Σ_θ J_iᵀ and the beam, across folds through shared training rows), hence
 :meth:`HoldoutResiduals.interval`; residuals five times the stated σ give about 5.
 
+When the residuals are correlated (the errors a model lacks, such as a gear's, repeat along a
+sweep whose other joints stand still), σ̂ still measures the noise and the model's error at a
+pose, but Σ_θ = s² (Jᵀ W J)⁻¹ understates the estimate's error, which such errors move together:
+by the design effect of a clustered sample, λ² = 1 + (c − 1) ρ for clusters of c rows correlated
+by ρ. The folds measure it: for fold f, λ²_f ≥ 1 is the factor on J_i Σ_θ J_iᵀ that makes the
+normalised RMS of the *other* fitted folds 1 (held at 1 where they need none), and fold f's
+errors are normalised by
+
+    C_i' = s² Σ_i + λ²_f J_i Σ_θ J_iᵀ,
+
+a prediction made without fold f's own residuals (:attr:`CrossValidation.inflated`; scaled
+covariances and three or more fitted folds only: with the stated σ the noise itself is what is
+missing, and a single other fold is one sample of λ). On k-fold checks, whose fits see every
+sweep, λ² stays nearer 1; leaving out whole sweeps it is the error model's correction for poses
+the fit did not see.
+
+The held-out rows of new poses also measure the model's error at a new pose beyond the
+tracker's noise and the estimate's error, τ (:mod:`~testbed.estimator.model_error`,
+:func:`model_error_of`), which ``identify`` records for ``predict``.
+
 A fold whose other rows cannot identify the parameter set (a sweep that alone sees some
 combination, or too few rows left) is not fitted but reported by name with the combinations the
 others do not see (:class:`UnfittedFold`); the pooled numbers say which folds they cover.
+
+Long because the three ways of holding out share one fitter, one residual type and the pooling
+and inflation of their folds, which a reader follows best in one place.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
@@ -57,6 +85,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq
 from scipy.stats import chi2
 
 from testbed.errors import (
@@ -72,6 +101,7 @@ from testbed.estimator.identification import IdentificationResult, identify
 from testbed.estimator.identified_model import IdentifiedModel
 from testbed.estimator.information import MAX_CONDITION, check_identifiability
 from testbed.estimator.measurement_frame import MeasurementFrame
+from testbed.estimator.model_error import ModelError, model_error_variance_mm2
 from testbed.estimator.weighting import whiten, whitening_at
 from testbed.pose_set import PoseSet, measurement_columns, read_measurements
 from testbed.robot.robot_model import RobotModel
@@ -89,6 +119,16 @@ def holdout_rows(m: int, n: int, seed: int | None = None) -> np.ndarray:
     if seed is not None:
         return np.sort(np.random.default_rng(seed).choice(m, size=n, replace=False))
     return ((np.arange(n) + 0.5) * m / n).astype(int)
+
+
+def pose_numbers(experiments: PoseSet) -> np.ndarray:
+    """Each row's pose, numbered from 0 in the order the poses first appear, shape (m,): rows of
+    the same joint angles and load (the targets of one pose, its repeats) share a number."""
+    poses = np.hstack([experiments.q_rad, experiments.wrench.as_array])
+    _, first, inverse = np.unique(poses, axis=0, return_index=True, return_inverse=True)
+    rank = np.empty(len(first), dtype=int)
+    rank[np.argsort(first)] = np.arange(len(first))
+    return rank[inverse.ravel()]
 
 
 def check_holdout(m: int, n: int, p: int) -> None:
@@ -178,25 +218,35 @@ class Folds:
 
     @classmethod
     def k_fold(cls, m: int, k: int, seed: int | None = None, blocks: np.ndarray | None = None,
-               column: str | None = None) -> Folds:
-        """``k`` folds of the ``m`` rows, dealt in turn (the module), stratified by ``blocks``.
+               column: str | None = None, poses: np.ndarray | None = None) -> Folds:
+        """``k`` folds of the ``m`` rows, their poses dealt in turn (the module), stratified by
+        ``blocks``.
+
+        Args:
+            poses: Each row's pose number (:func:`pose_numbers`), shape (m,); None: every row
+                its own pose.
 
         Raises:
-            InputError: k < 2 or k > m (:func:`_check_folds`).
+            InputError: k < 2 or k more than the poses (:func:`_check_folds`).
         """
-        _check_folds(m, k)
-        order = np.arange(m) if seed is None else np.random.default_rng(seed).permutation(m)
+        poses = np.arange(m) if poses is None else np.asarray(poses)
+        n = int(poses.max()) + 1 if m else 0
+        _check_folds(n, k)
+        order = np.arange(n) if seed is None else np.random.default_rng(seed).permutation(n)
         if blocks is not None:
             first = {value: i for i, value in enumerate(dict.fromkeys(blocks))}
-            codes = np.array([first[value] for value in blocks])
+            codes = np.empty(n, dtype=int)
+            codes[poses[::-1]] = [first[value] for value in blocks[::-1]]  # a pose's first row's
             order = order[np.argsort(codes[order], kind="stable")]
-        fold_of = np.empty(m, dtype=int)
-        fold_of[order] = np.arange(m) % k
-        folds = tuple(Fold(f"fold {i + 1} of {k}", np.flatnonzero(fold_of == i)) for i in range(k))
+        fold_of = np.empty(n, dtype=int)
+        fold_of[order] = np.arange(n) % k
+        folds = tuple(Fold(f"fold {i + 1} of {k}", np.flatnonzero(fold_of[poses] == i))
+                      for i in range(k))
         dealt = "in the file's order" if seed is None else f"in an order drawn with seed {seed}"
         strata = "" if blocks is None else f", stratified by {column!r} (every fold a share of " \
                                            f"every block)"
-        return cls(folds, f"{k}-fold, rows dealt in turn {dealt}{strata}")
+        unit = "rows" if n == m else f"poses ({n}, every row with its pose)"
+        return cls(folds, f"{k}-fold, {unit} dealt in turn {dealt}{strata}")
 
 
 def read_blocks(measurements: pd.DataFrame | str | Path, robot: RobotModel, column: str | None,
@@ -266,6 +316,13 @@ class HoldoutResiduals:
             show the tracker's noise, not the model's error at a new pose.
         label: The fold they are (``rows`` for one set kept back).
         noise_scale: s of C_i (the module), 1 for the stated σ.
+        estimate_covariance_mm2: The estimate's part of C_i, J_i Σ_θ J_iᵀ, shape (n, 3, 3),
+            [mm²] (None: not kept apart).
+        basis: The fit's covariance, ``stated`` or ``scaled``.
+        inflation: λ² of the module, the factor on the estimate's part already in
+            ``predicted_covariance_mm2`` (1: the fit's own covariance).
+        new_pose: Which rows hold a pose (and load) the fit did not see, shape (n,), bool
+            (None: not known, every row taken as new).
     """
 
     rows: np.ndarray
@@ -275,6 +332,10 @@ class HoldoutResiduals:
     repeated: int = 0
     label: str = "rows"
     noise_scale: float = 1.0
+    estimate_covariance_mm2: np.ndarray | None = None
+    basis: str = "stated"
+    inflation: float = 1.0
+    new_pose: np.ndarray | None = None
 
     @classmethod
     def joined(cls, parts: tuple[HoldoutResiduals, ...], label: str) -> HoldoutResiduals:
@@ -286,11 +347,43 @@ class HoldoutResiduals:
                                                      for part in parts])),
                         None if all(t is None for t in targets) else np.concatenate(
                             [part.experiments.targets_measured for part in parts]))
+        estimate = [part.estimate_covariance_mm2 for part in parts]
+        bases = {part.basis for part in parts}
+        new = [part.new_pose for part in parts]
         return cls(np.concatenate([part.rows for part in parts]), poses,
                    np.vstack([part.residuals_mm for part in parts]),
                    np.vstack([part.predicted_covariance_mm2 for part in parts]),
                    sum(part.repeated for part in parts), label,
-                   max(part.noise_scale for part in parts))
+                   max(part.noise_scale for part in parts),
+                   None if any(e is None for e in estimate) else np.vstack(estimate),
+                   bases.pop() if len(bases) == 1 else "mixed",
+                   max(part.inflation for part in parts),
+                   None if any(n is None for n in new) else np.concatenate(new))
+
+    def inflated_by(self, inflation: float) -> HoldoutResiduals:
+        """These residuals with the estimate's part of C_i multiplied by ``inflation`` (λ²)."""
+        if self.estimate_covariance_mm2 is None:
+            raise ValueError("these held-out residuals do not keep the estimate's covariance apart")
+        covariance = self.predicted_covariance_mm2 + (inflation - self.inflation) \
+            * self.estimate_covariance_mm2
+        return dataclasses.replace(self, predicted_covariance_mm2=covariance,
+                                   inflation=float(inflation))
+
+    def new_pose_terms(self, within: np.ndarray | None = None
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The rows of new poses' residuals r [mm], the tracker's noise as stated σ² Σ_i and the
+        fit's own estimate error J Σ Jᵀ (λ² = 1) [mm²], for :func:`model_error_of`; only the
+        measurements' rows ``within`` (counted from 0) when given; None when the estimate's
+        part is not kept apart."""
+        if self.estimate_covariance_mm2 is None:
+            return None
+        new = np.ones(len(self.rows), dtype=bool) if self.new_pose is None else self.new_pose
+        if within is not None:
+            new = new & np.isin(self.rows, within)
+        estimate = self.estimate_covariance_mm2[new]
+        noise = (self.predicted_covariance_mm2[new] - self.inflation * estimate) \
+            / self.noise_scale**2
+        return self.residuals_mm[new], noise, estimate
 
     @property
     def distances_mm(self) -> np.ndarray:
@@ -399,12 +492,93 @@ class CrossValidation:
         """The held-out residuals of every fitted fold as one set; None if no fold was fitted."""
         return HoldoutResiduals.joined(self.fitted, "pooled") if self.fitted else None
 
+    @property
+    def inflations(self) -> tuple[float, ...] | None:
+        """λ²_f of each fitted fold, from the other fitted folds' residuals (the module); None
+        unless the fits' covariances are scaled and three or more folds were fitted."""
+        if len(self.fitted) < _MIN_FOLDS_FOR_INFLATION or any(
+                part.basis != "scaled" or part.estimate_covariance_mm2 is None
+                for part in self.fitted):
+            return None
+        return tuple(_inflation(self.fitted[:i] + self.fitted[i + 1:])
+                     for i in range(len(self.fitted)))
+
+    @property
+    def inflated(self) -> HoldoutResiduals | None:
+        """The pooled residuals, each fold's C_i with its estimate's part times λ²_f (the
+        module); None where :attr:`inflations` is."""
+        factors = self.inflations
+        if factors is None:
+            return None
+        return HoldoutResiduals.joined(tuple(part.inflated_by(factor) for part, factor
+                                             in zip(self.fitted, factors, strict=True)),
+                                       "pooled, inflated")
+
+    def model_error(self, within: np.ndarray | None = None, which: str = ""
+                    ) -> ModelError | None:
+        """τ from every fitted fold's rows of new poses (:func:`model_error_of`), those among
+        the measurements' rows ``within`` (counted from 0; ``which`` says what they are) when
+        given; None where none was fitted or none holds a new pose."""
+        folds = len(self.fitted) + len(self.unfitted)
+        rows = f"; the rows {which}" if which else ""
+        return model_error_of(self.fitted, f"{self.how}; {len(self.fitted)} of {folds} folds "
+                                           f"fitted{rows}", within)
+
     def to_frame(self, robot: RobotModel) -> pd.DataFrame:
-        """The fitted folds' :meth:`HoldoutResiduals.to_frame`, with a ``fold`` column."""
-        parts = [part.to_frame(robot) for part in self.fitted]
-        for part, fold in zip(parts, self.fitted, strict=True):
+        """The fitted folds' :meth:`HoldoutResiduals.to_frame`, with a ``fold`` column, the
+        fold's ``noise_scale`` (s) and, where :attr:`inflations` exist, its ``inflation`` (λ²_f)
+        and the errors normalised by C_i' (``normalised_inflated_x`` …)."""
+        factors = self.inflations
+        parts = []
+        for i, fold in enumerate(self.fitted):
+            part = fold.to_frame(robot)
             part.insert(1, "fold", fold.label)
+            part["noise_scale"] = fold.noise_scale
+            if factors is not None:
+                part["inflation"] = factors[i]
+                for axis, values in zip(AXES, fold.inflated_by(factors[i]).normalised.T,
+                                        strict=True):
+                    part[f"normalised_inflated_{axis}"] = values
+            parts.append(part)
         return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["row"])
+
+
+_MIN_FOLDS_FOR_INFLATION = 3  # a fold's λ² from at least two others
+
+
+def model_error_of(parts: tuple[HoldoutResiduals, ...], source: str,
+                   within: np.ndarray | None = None) -> ModelError | None:
+    """τ (:mod:`~testbed.estimator.model_error`) from the held-out rows of new poses of these
+    parts (those among the measurements' rows ``within`` when given), each row's noise with its
+    own fold's s; its source names ``source`` and the rows it rests on. None when no row holds
+    a new pose."""
+    terms = [part.new_pose_terms(within) for part in parts]
+    if not terms or any(t is None for t in terms) or not sum(len(t[0]) for t in terms):
+        return None
+    residuals, noise, estimate = (np.concatenate(column) for column in zip(*terms, strict=True))
+    return ModelError(math.sqrt(model_error_variance_mm2(residuals, noise, estimate)),
+                      f"{source}; {len(residuals)} held-out measurements of new poses")
+
+
+def _inflation(parts: tuple[HoldoutResiduals, ...]) -> float:
+    """λ² ≥ 1 on the estimate's part of C_i that makes these residuals' normalised RMS 1 (1
+    where it already is at most 1): mean r²/(n + λ² e) falls as λ² grows, so the root is one."""
+    r2 = np.concatenate([part.residuals_mm.ravel()**2 for part in parts])
+    diagonal = [(np.diagonal(part.predicted_covariance_mm2, axis1=1, axis2=2),
+                 np.diagonal(part.estimate_covariance_mm2, axis1=1, axis2=2)) for part in parts]
+    estimate = np.concatenate([e.ravel() / part.inflation
+                               for (_, e), part in zip(diagonal, parts, strict=True)])
+    noise = np.concatenate([(c - e).ravel() for c, e in diagonal])
+
+    def excess(factor: float) -> float:
+        return float(np.mean(r2 / (noise + factor * estimate))) - 1.0
+
+    if excess(1.0) <= 0 or not np.any(estimate > 0):
+        return 1.0
+    high = 2.0
+    while excess(high) > 0 and high < 1e12:
+        high *= 4.0
+    return float(brentq(excess, 1.0, high, xtol=1e-10, rtol=1e-10))
 
 
 class _FoldFitter:
@@ -455,14 +629,16 @@ class _FoldFitter:
         predicted, jac = self.model.predict_with_jacobian(result.estimate, part.q_rad,
                                                           part.wrench, part.target)
         scale = result.covariance_scale
+        estimate = jac @ result.covariance @ np.swapaxes(jac, -1, -2)
         covariance = (scale**2 * self.noise.covariance_mm2(self.frame.beam_mm(self.measured[rows]))
-                      + jac @ result.covariance @ np.swapaxes(jac, -1, -2))
+                      + estimate)
         poses = np.hstack([self.experiments.q_rad, self.experiments.wrench.as_array])
         fitted = poses[self.others(fold)]
-        repeated = sum(bool(np.any(np.all(fitted == poses[row], axis=1))) for row in rows)
+        seen = np.array([bool(np.any(np.all(fitted == poses[row], axis=1))) for row in rows])
         return HoldoutResiduals(rows, part,
-                                self.measured[rows] - predicted, covariance, repeated, fold.label,
-                                scale)
+                                self.measured[rows] - predicted, covariance, int(seen.sum()),
+                                fold.label, scale, estimate, result.covariance_basis,
+                                new_pose=~seen)
 
 
 def identify_with_holdout(measurements: pd.DataFrame | str | Path, scenario: ScenarioOnRobot,
