@@ -71,7 +71,46 @@ def test_the_kr270_campaign_program_is_a_krl_module_that_passes_the_syntax_check
     assert not module.problems
 
 
+@pytest.mark.parametrize("scenario", ["cell", "combined"])
+def test_the_campaign_writes_the_calibrated_model_that_mujoco_and_pinocchio_load_as_identified(
+        campaigns, scenario):
+    """The files of calibrated/ put the smr where identified.csv predicts it (the exporter's own
+    tests check every kind of parameter at 1,000 poses; here, that the campaign wires them)."""
+    import mujoco
+    import pinocchio
+
+    from testbed.estimator.identified_model_file import read_identified_model
+    from testbed.pose_set import PoseSet
+
+    out = campaigns(scenario)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["calibrated"] == {"files": ["kr270_calibrated.xml", "kr270_calibrated_scene.xml",
+                                               "kr270_calibrated.urdf"], "refused": {}}
+    identified = read_identified_model(out / "identified.csv")
+    if identified.weight is not None:
+        pytest.skip("with the weight the pose needs the statics: the exporter's tests cover it")
+    unloaded = pd.read_csv(out / "plan.csv").assign(**dict.fromkeys(LOADS, 0.0))
+    unloaded.to_csv(out.parent / "unloaded.csv", index=False)  # no load, no deflection
+    rigid = PoseSet.read_csv(out.parent / "unloaded.csv", identified.robot)
+    expected = identified.predict_mm(rigid, frame="base")
+    model = mujoco.MjModel.from_xml_path(str(out / "calibrated" / "kr270_calibrated.xml"))
+    data = mujoco.MjData(model)
+    site = model.site("smr").id
+    pin_model = pinocchio.buildModelFromUrdf(str(out / "calibrated" / "kr270_calibrated.urdf"))
+    pin_data = pin_model.createData()
+    frame = pin_model.getFrameId("smr")
+    for i, q in enumerate(rigid.q_rad):
+        data.qpos[:6] = q
+        mujoco.mj_kinematics(model, data)
+        np.testing.assert_allclose(data.site_xpos[site] * 1000, expected[i], atol=1e-6)
+        pinocchio.framesForwardKinematics(pin_model, pin_data, q)
+        np.testing.assert_allclose(pin_data.oMf[frame].translation * 1000, expected[i], atol=1e-6)
+    assert "## Calibrated model" in (out / "report.md").read_text()
+
+
 def test_no_export_writes_no_program_and_the_report_says_so(campaigns):
     out = campaigns("combined", "--no-export")
-    assert not (out / "program").exists()
-    assert "No measuring program was written: not asked for" in (out / "report.md").read_text()
+    assert not (out / "program").exists() and not (out / "calibrated").exists()
+    report = (out / "report.md").read_text()
+    assert "No measuring program was written: not asked for" in report
+    assert "No calibrated model files were written." in report

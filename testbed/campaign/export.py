@@ -1,4 +1,5 @@
-"""What a campaign sends back to the robot: its plan as a measuring program (``program/``).
+"""What a campaign sends back to the robot: its plan as a measuring program (``program/``) and
+the calibrated model as files MuJoCo, pinocchio and ROS load (``calibrated/``).
 
 The program is the one ``python -m testbed export-program`` writes (:mod:`testbed.program`): the
 plan's poses as the shortest tour from ``home`` back to ``home``, every move checked along its
@@ -7,9 +8,14 @@ a KUKA KRL module where the model file states a KRL controller. A scenario with 
 the moves in it; one without checks them against the floor and the robot itself, the collisions
 any cell has.
 
-A plan the program cannot be made of (a pose the cell forbids, a move no via point frees) does not
-fail the campaign, whose numbers do not depend on it: the stage records why, and the report says
-it.
+The calibrated model is the one ``python -m testbed export-model`` writes
+(:mod:`testbed.calibrated_model`) from ``identified.csv``: an MJCF with its scene (the tracker at
+its identified placement) and a URDF, the identified deviations applied, joint values in the
+model's angles.
+
+A plan the program cannot be made of (a pose the cell forbids, a move no via point frees), or a
+robot whose geometry a URDF cannot hold (meshes), does not fail the campaign, whose numbers do
+not depend on either: the stage records why, and the report says it.
 """
 
 from __future__ import annotations
@@ -57,6 +63,34 @@ def write_program(plan, scenario, folder: Path) -> dict:
         "measure_s": settings.measure_s,
         "files": [path.name for path in written],
     }}
+
+
+def write_calibrated(identified: Path, folder: Path) -> dict:
+    """Write the calibrated model of ``identified`` into ``folder``: ``<robot>_calibrated.xml``
+    with its scene, and ``<robot>_calibrated.urdf``; returns what the record keeps.
+
+    Returns:
+        ``{"calibrated": {"files": [...], "refused": {format: why}}}``.
+    """
+    from testbed.calibrated_model import calibrated_robot, write_mjcf, write_urdf
+    from testbed.estimator.identified_model_file import read_identified_model
+
+    model = read_identified_model(identified)
+    robot = calibrated_robot(model)
+    stem = f"{model.robot.mjcf_path.stem}_calibrated"
+    folder.mkdir(exist_ok=True)
+    written, refused = [], {}
+    try:
+        xml = folder / f"{stem}.xml"
+        written += [xml, write_mjcf(robot, xml)]
+    except (InputError, ModelFileError) as exc:
+        refused["mjcf"] = str(exc)
+    try:
+        write_urdf(robot, folder / f"{stem}.urdf")
+        written.append(folder / f"{stem}.urdf")
+    except (InputError, ModelFileError) as exc:
+        refused["urdf"] = str(exc)
+    return {"calibrated": {"files": [path.name for path in written], "refused": refused}}
 
 
 def _tour_cell(scenario):

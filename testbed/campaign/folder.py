@@ -23,6 +23,7 @@ FILES = {
     "identified": "identified.csv", "registration": "registration.txt", "chunks": "mc_chunks",
     "trials": "mc_trials.csv",
     "summary": "summary.json", "snapshots": "snapshots", "program": "program",
+    "calibrated": "calibrated",
 }
 # A file a killed run was writing (testbed.atomic's temporary name); never a result.
 _PARTIAL = re.compile(r"^\..+\.tmp$")

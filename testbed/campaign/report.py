@@ -143,6 +143,8 @@ def _sections(inputs: ReportInputs):
         program = s.get("program")
         if program is not None:
             yield "Measuring tour", *_tour_section(program, sheet is not None), None
+        if s.get("calibrated") is not None:
+            yield "Calibrated model", _calibrated_text(s["calibrated"]), None, None
         crit = pd.DataFrame({"criterion": list(inputs.criteria), "value": list(inputs.criteria.values())})
         yield "Classical criteria of the plan", (
             "For comparison with ρ0: the design-of-experiments criteria the literature optimises."
@@ -203,6 +205,19 @@ def _tour_section(program: dict, snapshots: bool) -> tuple[str, pd.DataFrame | N
             f"{program['load_changes']} load change(s) by the operator, not timed.")
     order = " → ".join(map(str, program["order"]))
     return f"{text} Order of the poses: home → {order} → home.", None
+
+
+def _calibrated_text(calibrated: dict) -> str:
+    """What calibrated/ holds, and which format could not be written and why."""
+    files = calibrated["files"]
+    text = (f"calibrated/ holds the identified robot as model files ({', '.join(files)}): the "
+            f"identified deviations applied to the robot's file, the MJCF's scene with the "
+            f"tracker at its identified placement; they load in MuJoCo and pinocchio (python -m "
+            f"testbed export-model writes them from any identified.csv). Their joint values are "
+            f"the model's angles, not the controller's." if files else "No calibrated model "
+            "files were written.")
+    refused = "; ".join(f"{kind}: {why}" for kind, why in calibrated["refused"].items())
+    return f"{text} Not written: {refused}." if refused else text
 
 
 def _registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:

@@ -253,12 +253,16 @@ class Campaign:
 
     def _export(self):
         if not self.config.run.export:
-            return {"program": {"refused": "not asked for ([run] export = false, --no-export)"}}
-        from testbed.campaign.export import write_program
+            why = "not asked for ([run] export = false, --no-export)"
+            return {"program": {"refused": why}, "calibrated": {"files": [], "refused": {"all": why}}}
+        from testbed.campaign.export import write_calibrated, write_program
 
         details = write_program(self._experiments(), self.scenario, self.folder.program)
         if "refused" in details["program"]:
             self._note(f"no measuring program: {details['program']['refused']}")
+        details |= write_calibrated(self.folder.identified, self.folder.calibrated)
+        for kind, why in details["calibrated"]["refused"].items():
+            self._note(f"no calibrated {kind} model: {why}")
         return details
 
     # --- results ------------------------------------------------------------------------------
