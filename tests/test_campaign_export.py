@@ -108,6 +108,34 @@ def test_the_campaign_writes_the_calibrated_model_that_mujoco_and_pinocchio_load
     assert "## Calibrated model" in (out / "report.md").read_text()
 
 
+@pytest.mark.parametrize("scenario", ["cell", "combined"])
+def test_compensated_commands_land_the_true_robot_inside_the_predicted_interval(campaigns, scenario):
+    out = campaigns(scenario)
+    summary = json.loads((out / "summary.json").read_text())
+    c = summary["compensation"]
+    low, high = c["predicted_interval_mm"]
+    assert c["reached"] >= 0.95 * c["targets"]
+    assert low <= c["compensated_rms_mm"] <= high
+    assert c["nominal_rms_mm"] > 10 * c["compensated_rms_mm"]
+    # at the test pose the nominal commands land where the uncalibrated model errs, and the
+    # compensated ones about where the calibrated model errs (at commands a degree or less away)
+    test = c["test_pose"]
+    assert test["nominal_mm"] == pytest.approx(summary["error_before_mm"], rel=1e-6)
+    assert test["compensated_mm"] == pytest.approx(summary["error_after_mm"], rel=0.5)
+    commands = pd.read_csv(out / "calibrated" / "compensated_test_pose.csv")
+    assert commands["commands"].tolist() == ["nominal", "compensated"]
+    np.testing.assert_allclose(commands[Q].to_numpy()[0], summary_test_pose_deg(out), atol=1e-9)
+    assert "## Compensated commands on the true robot" in (out / "report.md").read_text()
+
+
+def summary_test_pose_deg(out):
+    """The test pose's joint values as config.toml gives them, [deg]."""
+    import tomllib
+
+    config = tomllib.loads((out / "config.toml").read_text())
+    return np.asarray(config["scenario"]["test_pose_deg"], dtype=float)
+
+
 def test_no_export_writes_no_program_and_the_report_says_so(campaigns):
     out = campaigns("combined", "--no-export")
     assert not (out / "program").exists() and not (out / "calibrated").exists()

@@ -76,7 +76,7 @@ def _one_truth(robot, scenario, targets: int, rng):
     RMS² over its mean, RMS's quantile, interval low, high, nominal RMS, targets not reached)."""
     import numpy as np
 
-    from testbed.estimator.compensation import JointModel, compensate
+    from testbed.estimator.compensation import JointModel, compensate, landing_prediction
     from testbed.estimator.identification import identify
     from testbed.estimator.identified_model import IdentifiedModel
     from testbed.pose_set import PoseSet
@@ -107,15 +107,7 @@ def _one_truth(robot, scenario, targets: int, rng):
         landed = tracker.in_own_frame(simulated.smr_positions_mm(experiments))
         return float(np.sqrt(np.mean(np.sum((landed - aimed) ** 2, axis=1))))
 
-    _, jacobian = model.model.predict_with_jacobian(model.estimate, driven.q_rad, driven.wrench)
-    lam, vectors = np.linalg.eigh(model.covariance_matrix)
-    root = vectors * np.sqrt(np.clip(lam, 0.0, None)) @ vectors.T
-    information = np.einsum("nip,niq->pq", jacobian, jacobian) / len(driven)
-    weights = np.clip(np.linalg.eigvalsh(root @ information @ root), 0.0, None)
-    draws = np.sqrt(np.random.default_rng(1).standard_normal((_DRAWS, weights.size)) ** 2
-                    @ weights)
-    low, high = np.quantile(draws, [_TAIL, 1 - _TAIL])
+    predicted = landing_prediction(model, driven, 1 - 2 * _TAIL, _DRAWS)
     rms = rms_of(driven)
-    return (rms, float(np.sqrt(weights.sum())), float(2 * np.sum(weights**2) / weights.sum()**2),
-            float(np.mean(draws < rms)), float(low), float(high), rms_of(nominal),
-            int((~kept).sum()))
+    return (rms, predicted.rms_mm, predicted.relative_variance, predicted.quantile_of(rms),
+            predicted.low_mm, predicted.high_mm, rms_of(nominal), int((~kept).sum()))

@@ -56,7 +56,7 @@ STAGES = {
     "identify": StageInputs(_EVERY_STAGE, ("measurements",), ("identified", "registration")),
     "validate": StageInputs((*_EVERY_STAGE, "validation"), ("plan", "truth"), ("trials",)),
     "render": StageInputs((*_EVERY_STAGE, "run.render"), ("plan",), ("snapshots",)),
-    "export": StageInputs((*_EVERY_STAGE, "run.export"), ("plan", "identified"),
+    "export": StageInputs((*_EVERY_STAGE, "run.export"), ("plan", "identified", "truth"),
                           ("program", "calibrated")),
 }
 

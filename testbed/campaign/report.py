@@ -145,6 +145,8 @@ def _sections(inputs: ReportInputs):
             yield "Measuring tour", *_tour_section(program, sheet is not None), None
         if s.get("calibrated") is not None:
             yield "Calibrated model", _calibrated_text(s["calibrated"]), None, None
+        if s.get("compensation") is not None:
+            yield "Compensated commands on the true robot", *_compensation_section(s["compensation"]), None
         crit = pd.DataFrame({"criterion": list(inputs.criteria), "value": list(inputs.criteria.values())})
         yield "Classical criteria of the plan", (
             "For comparison with ρ0: the design-of-experiments criteria the literature optimises."
@@ -218,6 +220,30 @@ def _calibrated_text(calibrated: dict) -> str:
             "files were written.")
     refused = "; ".join(f"{kind}: {why}" for kind, why in calibrated["refused"].items())
     return f"{text} Not written: {refused}." if refused else text
+
+
+def _compensation_section(c: dict) -> tuple[str, pd.DataFrame]:
+    """How far the simulated truth lands from targets under nominal and compensated commands."""
+    low, high = c["predicted_interval_mm"]
+    text = (f"The simulated true robot driven at the commands a nominal program sends (its joint "
+            f"targets) and at the compensated ones (python -m testbed compensate on this "
+            f"campaign's identified model: the controller angles that put the identified robot's "
+            f"smr where the nominal model puts it at those joint targets, weight and load "
+            f"included), read by the tracker in the {c['frame']} frame. The targets: the test "
+            f"pose with its load (its commands in calibrated/compensated_test_pose.csv) and "
+            f"{c['targets']} random unloaded joint targets ({c['reached']} reached by the "
+            f"compensation). The identified covariance predicts an RMS of "
+            f"{c['predicted_rms_mm']:.4f} mm for the compensated random targets, "
+            f"{c['interval_probability']:.0%} interval [{low:.4f}, {high:.4f}] mm.")
+    test = c["test_pose"]
+    rows = [("test pose", _mm(test["nominal_mm"]), _mm(test["compensated_mm"])),
+            ("random targets, RMS", _mm(c["nominal_rms_mm"]), _mm(c["compensated_rms_mm"])),
+            ("random targets, largest", "", _mm(c["compensated_max_mm"]))]
+    return text, pd.DataFrame(rows, columns=["where", "nominal commands", "compensated commands"])
+
+
+def _mm(value) -> str:
+    return "not reached" if value is None else f"{value:.4f} mm"
 
 
 def _registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:

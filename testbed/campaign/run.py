@@ -263,6 +263,11 @@ class Campaign:
         details |= write_calibrated(self.folder.identified, self.folder.calibrated)
         for kind, why in details["calibrated"]["refused"].items():
             self._note(f"no calibrated {kind} model: {why}")
+        from testbed.campaign.compensation_check import check_compensation
+
+        details |= check_compensation(self.folder.identified, self._validation, self._simulated,
+                                      self.tracker, self.seeds.compensation,
+                                      self.folder.calibrated / "compensated_test_pose.csv")
         return details
 
     # --- results ------------------------------------------------------------------------------

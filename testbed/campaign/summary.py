@@ -65,6 +65,8 @@ def campaign_summary(config: CampaignConfig, folder: CampaignFolder, validation,
     if "export" in record["stages"]:
         summary["program"] = record["stages"]["export"]["program"]
         summary["calibrated"] = record["stages"]["export"]["calibrated"]
+        if "compensation" in record["stages"]["export"]:
+            summary["compensation"] = record["stages"]["export"]["compensation"]
     for name, stage in record["stages"].items():
         summary[f"time_{name}_s"] = stage["time_s"]
     summary["versions"] = _library_versions()

@@ -8,7 +8,7 @@ my_Nm mz_Nm`` (missing: zero). Every row is checked before anything is simulated
 limits, the robot's rating: 2650 N for the KR 270), and the outputs are written atomically: on any
 error no output file is left.
 
-Seeds: the first two of the named streams of :mod:`testbed.seeds` (``SeedSequence(S).spawn(4)``):
+Seeds: the first two of the named streams of :mod:`testbed.seeds` (``SeedSequence(S).spawn(5)``):
 the first draws the true robot from the scenario's ``truth`` spec, the second the tracker noise
 (through ``LaserTracker.observe``), exactly as ``python -m testbed.campaign --seed S`` does. The
 same S gives the same robot and the same measurements bit for bit; a different σ changes the

@@ -371,3 +371,57 @@ def _step(jacobian: np.ndarray, residual: np.ndarray, damping: np.ndarray,
         return step
     norm = np.linalg.norm(step, axis=1, keepdims=True)
     return step * np.minimum(1.0, _MAX_STEP_RAD / np.maximum(norm, 1e-300))
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays
+class LandingPrediction:
+    """What the identified covariance predicts for the RMS distance at which the robot driven by
+    compensated commands lands from its targets.
+
+    The estimate's error z ~ N(0, Σ) is one for all targets, so RMS² = zᵀ Σ^½ M Σ^½ z / N with
+    M = Σᵢ JᵢᵀJᵢ (Jᵢ = dpᵢ/dX at the driven poses): a weighted sum of χ²₁ of the eigenvalues of
+    Σ^½ M Σ^½ / N, not a χ² of 3N degrees of freedom. Its quantiles are drawn.
+
+    Attributes:
+        rms_mm: sqrt(E[RMS²]), [mm].
+        low_mm: The interval's lower end, [mm].
+        high_mm: Its upper end, [mm].
+        probability: The interval's probability.
+        weights: The χ²₁ weights, the eigenvalues of Σ^½ M Σ^½ / N, [mm²].
+        samples: Draws of the RMS, [mm].
+    """
+
+    rms_mm: float
+    low_mm: float
+    high_mm: float
+    probability: float
+    weights: np.ndarray
+    samples: np.ndarray
+
+    @property
+    def relative_variance(self) -> float:
+        """Var(RMS²) / E[RMS²]²: how much one set of targets' RMS² may stray from its mean."""
+        return float(2 * np.sum(self.weights**2) / self.weights.sum() ** 2)
+
+    def quantile_of(self, rms_mm: float) -> float:
+        """The share of the predicted distribution below ``rms_mm``."""
+        return float(np.mean(self.samples < rms_mm))
+
+
+def landing_prediction(identified: IdentifiedModel, driven: PoseSet, probability: float = 0.99,
+                       draws: int = 200_000, seed: int = 1) -> LandingPrediction:
+    """The predicted RMS landing distance of ``driven`` (compensated commands, their loads and
+    sites) and its central interval of ``probability`` (:class:`LandingPrediction`)."""
+    _, jacobian = identified.model.predict_with_jacobian(identified.estimate, driven.q_rad,
+                                                         driven.wrench, driven.target)
+    lam, vectors = np.linalg.eigh(identified.covariance_matrix)
+    root = vectors * np.sqrt(np.clip(lam, 0.0, None)) @ vectors.T
+    information = np.einsum("nip,niq->pq", jacobian, jacobian) / len(driven)
+    weights = np.clip(np.linalg.eigvalsh(root @ information @ root), 0.0, None)
+    samples = np.sqrt(np.random.default_rng(seed).standard_normal((draws, weights.size)) ** 2
+                      @ weights)
+    tail = (1.0 - probability) / 2
+    low, high = np.quantile(samples, [tail, 1.0 - tail])
+    return LandingPrediction(float(np.sqrt(weights.sum())), float(low), float(high), probability,
+                             weights, samples)
+
