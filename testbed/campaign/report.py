@@ -140,6 +140,13 @@ def _sections(inputs: ReportInputs):
             ), registration, None
         if "convergence" in images:
             yield "Planner convergence", None, None, ("figures/convergence.png", images["convergence"])
+        program = s.get("program")
+        if program is not None:
+            yield "Measuring tour", *_tour_section(program, sheet is not None), None
+        if s.get("calibrated") is not None:
+            yield "Calibrated model", _calibrated_text(s["calibrated"]), None, None
+        if s.get("compensation") is not None:
+            yield "Compensated commands on the true robot", *_compensation_section(s["compensation"]), None
         crit = pd.DataFrame({"criterion": list(inputs.criteria), "value": list(inputs.criteria.values())})
         yield "Classical criteria of the plan", (
             "For comparison with ρ0: the design-of-experiments criteria the literature optimises."
@@ -181,6 +188,62 @@ def _headline(s: dict) -> tuple[pd.DataFrame, str]:
         f"calibration): {why_it_fails(s)}; see the parameters below."
     )
     return headline, verdict
+
+
+def _tour_section(program: dict, snapshots: bool) -> tuple[str, pd.DataFrame | None]:
+    """The measuring program's paragraph with its order of visits (the plan's poses, as numbered
+    in the plan table and the snapshots), or why there is none; no table."""
+    if "refused" in program:
+        return f"No measuring program was written: {program['refused']}.", None
+    seen = "the snapshots' and the plan table's numbers" if snapshots else "the plan table's numbers"
+    text = (f"program/ holds the plan as a robot program ({', '.join(program['files'])}): its poses "
+            f"in the order given last ({seen}), from home back to home, {program['method']}; every "
+            f"move checked against {program['checked_in']} along its path, {program['via_points']} "
+            f"via point(s) where a straight move is not free. Measuring time "
+            f"{program['measuring_s']:.1f} s: moves {program['move_s']:.1f} s at "
+            f"{program['velocity_percent']:g} % of the axes' speed limits (the straight-move tour "
+            f"{program['straight_ptp_s']:.1f} s, lower bound {program['lower_bound_s']:.1f} s) and "
+            f"{program['settle_s']:g} s settling + {program['measure_s']:g} s reading per pose; "
+            f"{program['load_changes']} load change(s) by the operator, not timed.")
+    order = " → ".join(map(str, program["order"]))
+    return f"{text} Order of the poses: home → {order} → home.", None
+
+
+def _calibrated_text(calibrated: dict) -> str:
+    """What calibrated/ holds, and which format could not be written and why."""
+    files = calibrated["files"]
+    text = (f"calibrated/ holds the identified robot as model files ({', '.join(files)}): the "
+            f"identified deviations applied to the robot's file, the MJCF's scene with the "
+            f"tracker at its identified placement; they load in MuJoCo and pinocchio (python -m "
+            f"testbed export-model writes them from any identified.csv). Their joint values are "
+            f"the model's angles, not the controller's." if files else "No calibrated model "
+            "files were written.")
+    refused = "; ".join(f"{kind}: {why}" for kind, why in calibrated["refused"].items())
+    return f"{text} Not written: {refused}." if refused else text
+
+
+def _compensation_section(c: dict) -> tuple[str, pd.DataFrame]:
+    """How far the simulated truth lands from targets under nominal and compensated commands."""
+    low, high = c["predicted_interval_mm"]
+    text = (f"The simulated true robot driven at the commands a nominal program sends (its joint "
+            f"targets) and at the compensated ones (python -m testbed compensate on this "
+            f"campaign's identified model: the controller angles that put the identified robot's "
+            f"smr where the nominal model puts it at those joint targets, weight and load "
+            f"included), read by the tracker in the {c['frame']} frame. The targets: the test "
+            f"pose with its load (its commands in calibrated/compensated_test_pose.csv) and "
+            f"{c['targets']} random unloaded joint targets ({c['reached']} reached by the "
+            f"compensation). The identified covariance predicts an RMS of "
+            f"{c['predicted_rms_mm']:.4f} mm for the compensated random targets, "
+            f"{c['interval_probability']:.0%} interval [{low:.4f}, {high:.4f}] mm.")
+    test = c["test_pose"]
+    rows = [("test pose", _mm(test["nominal_mm"]), _mm(test["compensated_mm"])),
+            ("random targets, RMS", _mm(c["nominal_rms_mm"]), _mm(c["compensated_rms_mm"])),
+            ("random targets, largest", "", _mm(c["compensated_max_mm"]))]
+    return text, pd.DataFrame(rows, columns=["where", "nominal commands", "compensated commands"])
+
+
+def _mm(value) -> str:
+    return "not reached" if value is None else f"{value:.4f} mm"
 
 
 def _registration_table(identified: pd.DataFrame, merges) -> pd.DataFrame | None:
