@@ -84,8 +84,9 @@ def test_the_campaign_writes_the_calibrated_model_that_mujoco_and_pinocchio_load
 
     out = campaigns(scenario)
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["calibrated"] == {"files": ["kr270_calibrated.xml", "kr270_calibrated_scene.xml",
-                                               "kr270_calibrated.urdf"], "refused": {}}
+    assert summary["calibrated"]["files"] == ["kr270_calibrated.xml", "kr270_calibrated_scene.xml",
+                                              "kr270_calibrated.urdf"]
+    assert summary["calibrated"]["refused"] == {}
     identified = read_identified_model(out / "identified.csv")
     if identified.weight is not None:
         pytest.skip("with the weight the pose needs the statics: the exporter's tests cover it")

@@ -20,6 +20,7 @@ import re
 
 import mujoco
 import numpy as np
+import pandas as pd
 import pinocchio as pin
 import pytest
 from robot_files import write_test_arm
@@ -99,10 +100,18 @@ def exported(cases, tmp_path_factory):
         mjcf, urdf = folder / "calibrated.xml", folder / "calibrated.urdf"
         _export(identified, mjcf)
         _export(identified, urdf)
-        out[name] = dict(model=model, experiments=experiments, q_controller=q_controller,
+        out[name] = dict(model=_held_rigid(model), experiments=experiments, q_controller=q_controller,
                          q_file=q_file, mjcf=mjcf, scene=folder / "calibrated_scene.xml",
                          urdf=urdf)
     return out
+
+
+def _held_rigid(model):
+    """The identified model as the files hold it: a compliance estimated at or below 0 (within 3
+    standard errors: the exporter refuses it farther) is a rigid joint, compliance 0."""
+    compliance = np.array([spec.kind == "compliance" for spec in model.parameters.specs])
+    rigid = compliance & (model.estimate <= 0)
+    return dataclasses.replace(model, estimate=np.where(rigid, 0.0, model.estimate))
 
 
 def _predicted(case, frame, weight=True):
@@ -409,3 +418,28 @@ def test_an_out_file_of_another_format_is_refused(tmp_path, capsys):
                                                          "identified.csv"),
                     "--format", "urdf", "--out", str(tmp_path / "calibrated.xml")], capsys)
     assert "a urdf file ends in .urdf; name it calibrated.urdf" in err
+
+
+def test_a_compliance_below_zero_within_its_errors_is_held_rigid_and_said_so(tmp_path, capsys):
+    """The committed combined example identifies k6 = -2.3e-5 ± 2.0e-5 rad/(N*m): the file holds
+    joint 6 rigid, and the command and the header say so; 4 standard errors below 0 is refused."""
+    identified = RESULTS / "example-combined" / "identified.csv"
+    model = read_identified_model(identified)
+    k6 = model.parameters.names.index("k6")
+    assert model.estimate[k6] < 0 < model.estimate[k6] + 3 * model.std[k6]  # the case in point
+    out = tmp_path / "combined.xml"
+    assert run_testbed(["export-model", "--identified", str(identified), "--format", "mjcf",
+                        "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "note: k6 = " in said and "held rigid" in said
+    assert "k6 = " in out.read_text() and "held rigid" in out.read_text()
+    table = pd.read_csv(identified, dtype=str, keep_default_na=False)
+    row = (table["kind"] == "parameter") & (table["name"] == "k6")
+    table.loc[row, "value"] = repr(float(-4 * model.std[k6]))
+    table.to_csv(tmp_path / "far.csv", index=False)
+    status = run_testbed(["export-model", "--identified", str(tmp_path / "far.csv"), "--format",
+                          "mjcf", "--out", str(tmp_path / "far.xml")])
+    err = capsys.readouterr().err
+    assert status == 2 and "negative by more than 3 standard errors" in err
+    assert not (tmp_path / "far.xml").exists()
+

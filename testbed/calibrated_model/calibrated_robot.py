@@ -52,6 +52,8 @@ REPRESENTED_KINDS = ("length", "rotation", "offset", "frame", "compliance")
 MM_PER_M = 1000.0
 
 
+RIGID_WITHIN_STD = 3.0  # a compliance at most this many std below 0 is written rigid
+
 @dataclass(frozen=True, eq=False)  # holds a MuJoCo specification and arrays
 class CalibratedRobot:
     """The robot as identified, ready to be written.
@@ -71,6 +73,8 @@ class CalibratedRobot:
             lowered by the joint's offset), or None.
         tracker_in_base: The tracker frame in the base frame, shape (4, 4), lengths in [mm]
             (the inverse of the identified registration), or None for a base-frame model.
+        held_rigid: Identified compliances not above 0 but within :data:`RIGID_WITHIN_STD` standard
+            errors of it, written as rigid joints: one sentence each, with the estimate.
     """
 
     identified: IdentifiedModel
@@ -83,6 +87,7 @@ class CalibratedRobot:
     tool: ToolMass | None
     compensator: WeightCompensator | None
     tracker_in_base: np.ndarray | None
+    held_rigid: tuple[str, ...] = ()
 
     @property
     def robot(self) -> RobotModel:
@@ -125,14 +130,14 @@ def calibrated_robot(model: IdentifiedModel) -> CalibratedRobot:
         offsets = offset.joint_offsets()
         _bake_offsets(spec, offsets, robot)
         moved_bodies += [robot.body_names[j] for j in np.flatnonzero(offsets)]
-    stiffness, added = _apply_stiffness(spec, model, robot)
+    stiffness, added, held_rigid = _apply_stiffness(spec, model, robot)
     gravity, tool, compensator = _apply_weight(spec, model, robot, offsets)
     registration = model.registration
     tracker = None if registration is None else np.linalg.inv(registration.transform)
     order = {name: i for i, name in enumerate((*robot.body_names, robot.tool_body))}
     return CalibratedRobot(model, spec, tuple(sorted(set(moved_bodies), key=order.__getitem__)),
                            tuple(moved_sites), stiffness, added, gravity, tool, compensator,
-                           tracker)
+                           tracker, held_rigid)
 
 
 def _of_kinds(model: IdentifiedModel, kinds: tuple[str, ...]) -> Deviation | None:
@@ -185,16 +190,31 @@ def _bake_offsets(spec: mujoco.MjSpec, offsets: np.ndarray, robot: RobotModel) -
 
 def _apply_stiffness(spec: mujoco.MjSpec, model: IdentifiedModel, robot: RobotModel):
     """Set kp = 1/k on each identified joint's position actuator (adding one where the file has
-    none); returns the stiffness per joint (inf: rigid) and the joints given an actuator."""
+    none); returns the stiffness per joint (inf: rigid), the joints given an actuator and the
+    compliances held rigid.
+
+    A compliance estimated at or below 0 has no stiffness 1/k (a negative one pushes the joint away
+    from its command: no simulator holds it). Within :data:`RIGID_WITHIN_STD` standard errors of 0,
+    the data cannot tell it from a stiff joint, and the joint is written rigid, said so; farther,
+    the estimate says the model is wrong, and it is refused."""
     stiffness = np.full(robot.n_joints, np.inf)
-    added = []
-    for spec_, value in zip(model.parameters.specs, model.estimate, strict=True):
+    added, held_rigid = [], []
+    for spec_, value, std in zip(model.parameters.specs, model.estimate, model.std, strict=True):
         if spec_.kind != "compliance":
             continue
         if not value > 0:
-            raise InputError(f"the identified compliance {spec_.name} = {value!r} is not positive: "
-                             f"no joint stiffness 1/k holds it; identify again without "
-                             f"{spec_.name} (a joint that does not yield is rigid)")
+            if not value >= -RIGID_WITHIN_STD * std:
+                raise InputError(
+                    f"the identified compliance {spec_.name} = {value:.4g} ± {std:.2g} rad/(N*m) "
+                    f"is negative by more than {RIGID_WITHIN_STD:g} standard errors: no joint "
+                    f"stiffness 1/k holds it and the data say the model does not describe this "
+                    f"joint; identify again without {spec_.name} (a joint that does not yield is "
+                    f"rigid), or with more loaded poses that turn it")
+            held_rigid.append(f"{spec_.name} = {value:.4g} ± {std:.2g} rad/(N*m), not above 0 "
+                              f"but within {RIGID_WITHIN_STD:g} standard errors of it, is held "
+                              f"rigid (the identified model's positions under load differ by its "
+                              f"share)")
+            continue
         j = spec_.index
         stiffness[j] = 1.0 / value
         joint = robot.joint_names[j]
@@ -208,7 +228,7 @@ def _apply_stiffness(spec: mujoco.MjSpec, model: IdentifiedModel, robot: RobotMo
         gain, bias = np.array(actuator.gainprm), np.array(actuator.biasprm)
         gain[0], bias[1] = stiffness[j], -stiffness[j]
         actuator.gainprm, actuator.biasprm = gain, bias
-    return stiffness, tuple(added)
+    return stiffness, tuple(added), tuple(held_rigid)
 
 
 def _apply_weight(spec: mujoco.MjSpec, model: IdentifiedModel, robot: RobotModel,

@@ -39,6 +39,7 @@ def provenance_lines(robot: CalibratedRobot, file_format: str) -> list[str]:
               "  " + ", ".join(f"{name} {_stiffness(s)}"
                                for name, s in zip(model.joint_names, robot.stiffness_Nm_per_rad,
                                                   strict=True)) + "."]
+    lines += [f"  {sentence}." for sentence in robot.held_rigid]
     if file_format == "MJCF":
         lines.append("Here the gain kp of each joint's position actuator (ctrl: the commanded "
                      "model angle; the actuator holds kp (ctrl - q)) and testbed:stiffness_Nm_per_rad; "

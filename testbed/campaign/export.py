@@ -70,7 +70,8 @@ def write_calibrated(identified: Path, folder: Path) -> dict:
     with its scene, and ``<robot>_calibrated.urdf``; returns what the record keeps.
 
     Returns:
-        ``{"calibrated": {"files": [...], "refused": {format: why}}}``.
+        ``{"calibrated": {"files": [...], "refused": {format: why}, "notes": [...]}}``, the
+        notes saying which identified compliances the files hold rigid.
     """
     from testbed.calibrated_model import calibrated_robot, write_mjcf, write_urdf
     from testbed.estimator.identified_model_file import read_identified_model
@@ -90,7 +91,8 @@ def write_calibrated(identified: Path, folder: Path) -> dict:
         written.append(folder / f"{stem}.urdf")
     except (InputError, ModelFileError) as exc:
         refused["urdf"] = str(exc)
-    return {"calibrated": {"files": [path.name for path in written], "refused": refused}}
+    return {"calibrated": {"files": [path.name for path in written], "refused": refused,
+                           "notes": list(robot.held_rigid)}}
 
 
 def _tour_cell(scenario):

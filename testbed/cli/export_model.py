@@ -79,6 +79,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{len(model.parameters)} parameters, "
           f"{'with' if model.weight is not None else 'without'} the arm's weight); joint values "
           f"are the model's angles, not the controller's")
+    for sentence in robot.held_rigid:
+        print(f"note: {sentence}")
     for path in written:
         print(f"wrote {path}")
     return 0
