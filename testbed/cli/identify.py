@@ -7,7 +7,7 @@
                                [--registration-out FILE]
                                [--allow-extra-columns] [--accept-residuals]
                                [--covariance stated|scaled]
-                               [--drop-outliers K] [--outlier-threshold T]
+                               [--drop-outliers K] [--outlier-threshold T] [--merge-unseen]
 
 The measurements have the plan columns ``q1_deg … qn_deg`` of the robot (optionally ``fx_N …
 mz_Nm``), the measured SMR ``x_mm y_mm z_mm`` and optionally ``frame`` (``base`` or ``tracker``,
@@ -65,6 +65,12 @@ stated`` keeps the tracker's σ. The report and ``identified.csv`` say which was
 Every measurement's normalised residual (:mod:`testbed.estimator.outliers`) is checked: the rows
 above ``--outlier-threshold`` (default 3) are listed with their target; ``--drop-outliers K``
 removes up to K of them, the largest first, refitting after each, and lists what it removed.
+
+The scenario's parameters are checked on the measured poses themselves: a parameter they cannot
+tell from others (axis sweeps that never turn a joint) is refused, naming what it merges into and
+the joints to move, unless ``--merge-unseen`` is given: it is then held at nominal, listed as
+merged in the report and in ``identified.csv``, and the kept parameters' ``combination`` says what
+they stand for at these poses (:mod:`testbed.estimator.identification`).
 """
 
 from __future__ import annotations
@@ -129,6 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--outlier-threshold", type=_threshold, default=None, metavar="T",
                         help="the normalised residual above which a measurement is an outlier "
                         "(default 3)")
+    parser.add_argument("--merge-unseen", action="store_true",
+                        help="hold the parameters the measured poses cannot tell from others at "
+                        "nominal and identify what they see, instead of refusing (the merges "
+                        "are reported and written)")
     return parser
 
 
@@ -155,7 +165,8 @@ def main(argv: list[str] | None = None) -> int:
                   {"--measurements": args.measurements})
     options = {"method": args.method, "sigma_mm": args.sigma_mm,
                "allow_extra": args.allow_extra_columns, "accept_residuals": args.accept_residuals,
-               "covariance": args.covariance, "drop_outliers": args.drop_outliers}
+               "covariance": args.covariance, "drop_outliers": args.drop_outliers,
+               "unseen": "merge" if args.merge_unseen else "refuse"}
     if args.outlier_threshold is not None:
         options["outlier_threshold"] = args.outlier_threshold
     holdout = checked = None
@@ -172,6 +183,7 @@ def main(argv: list[str] | None = None) -> int:
             result, model, holdout = identify_with_holdout(args.measurements, scenario,
                                                            args.holdout, args.holdout_seed,
                                                            **options)
+    model = _with_merges_at_poses(model, result)
     for warning in caught:
         print(f"warning: {warning.message}", file=sys.stderr)
     write_identified_model(args.out, model)
@@ -188,6 +200,26 @@ def main(argv: list[str] | None = None) -> int:
     written = [args.out] + [p for p in (args.holdout_out, registration_out) if p is not None]
     print("wrote " + " and ".join(str(p) for p in written))
     return 0
+
+
+def _with_merges_at_poses(model, result):
+    """The identified model with the merges the measured poses made (``--merge-unseen``) listed
+    beside the scenario's, and the kept parameters' combinations saying what they stand for
+    there."""
+    if not result.merged_at_poses:
+        return model
+    import dataclasses
+
+    stands_for = result.combinations_at_poses
+    combinations = tuple(
+        label if name not in stands_for
+        else f"{stands_for[name]} (at these poses, first order)" if label == name
+        else f"{label}; at these poses also {stands_for[name]} (first order)"
+        for name, label in zip(model.parameters.names, model.combinations, strict=True))
+    merged = tuple(pair for pair in result.merged_at_poses if pair[1])
+    unseen = tuple(name for name, into in result.merged_at_poses if not into)
+    return dataclasses.replace(model, combinations=combinations, merged=model.merged + merged,
+                               unseen=model.unseen + unseen)
 
 
 def _check_options(args) -> None:

@@ -24,10 +24,18 @@ the result says which it used (``covariance_basis``, ``covariance_scale``).
 
 Each measurement's normalised residual (:mod:`~testbed.estimator.outliers`) flags outliers;
 ``drop_outliers=K`` removes up to K of them, the largest first, refitting after each.
+
+The parameter set (a minimal set found on random poses) is checked on the measured poses
+themselves before any fit (:func:`~testbed.estimator.minimal_set.seen_at_poses`): a parameter the
+measurements cannot tell from others is named with what it merges into, and either refused with
+the poses that would show it (``unseen="refuse"``, the default) or merged (``unseen="merge"``:
+held at nominal, the result's ``merged_at_poses`` and ``combinations_at_poses`` say into what),
+so that the solver never meets a direction the data cannot see.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from testbed.errors import ConvergenceError, InputError
+from testbed.errors import ConvergenceError, IdentifiabilityError, InputError
 from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.estimator_model import EstimatorModel
 from testbed.estimator.gauss_newton import MAX_ITERATIONS, XTOL, levenberg_marquardt
@@ -46,6 +54,7 @@ from testbed.estimator.information import (
     scaled_least_squares_step,
 )
 from testbed.estimator.measurement_frame import MeasurementFrame, check_measurement_frame
+from testbed.estimator.minimal_set import seen_at_poses, unseen_at_poses_message
 from testbed.estimator.outliers import (
     OUTLIER_THRESHOLD,
     Outlier,
@@ -69,6 +78,7 @@ from testbed.scenario.tracker import TrackerNoise
 
 _METHODS = ("iterated", "linear")
 COVARIANCES = ("stated", "scaled")
+UNSEEN = ("refuse", "merge")  # what identify does with a parameter the measured poses cannot see
 
 
 @dataclass(frozen=True)
@@ -109,6 +119,11 @@ class IdentificationResult:
             shape (m,).
         outlier_threshold: The normalised residual above which a row is an outlier.
         dropped: The outliers removed before the final fit, in the order they were removed.
+        merged_at_poses: ``(dropped, into)`` pairs of the parameters the measured poses could not
+            tell from others (``unseen="merge"``), held at nominal: ``into`` the kept parameters
+            it merged into, joined by " and ", empty when it is not seen at all.
+        combinations_at_poses: What each kept parameter they merged into stands for at these
+            poses, first order (``{"theta3": "theta3 + 0.0011·a3"}``).
     """
 
     parameters: ParameterSet
@@ -136,6 +151,8 @@ class IdentificationResult:
     normalised: np.ndarray | None = None
     outlier_threshold: float = OUTLIER_THRESHOLD
     dropped: tuple[Outlier, ...] = ()
+    merged_at_poses: tuple[tuple[str, str], ...] = ()
+    combinations_at_poses: dict[str, str] = dataclasses.field(default_factory=dict)
 
     @property
     def outliers(self) -> tuple[Outlier, ...]:
@@ -171,7 +188,8 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
              xtol: float = XTOL, max_iterations: int = MAX_ITERATIONS,
              model: EstimatorModel | None = None, allow_extra: bool = False,
              accept_residuals: bool = False, covariance: str | None = None, drop_outliers: int = 0,
-             outlier_threshold: float = OUTLIER_THRESHOLD) -> IdentificationResult:
+             outlier_threshold: float = OUTLIER_THRESHOLD,
+             unseen: str = "refuse") -> IdentificationResult:
     """Identify parameters from measured SMR positions.
 
     Args:
@@ -198,13 +216,17 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
         drop_outliers: Remove up to this many outliers (normalised residual above
             ``outlier_threshold``), the largest first, refitting after each.
         outlier_threshold: The normalised residual above which a row is an outlier.
+        unseen: What to do with parameters the measured poses cannot see (see the module):
+            ``"refuse"`` (an ``IdentifiabilityError`` naming them and the poses that would show
+            them) or ``"merge"`` (hold them at nominal, identify what the poses see).
 
     Raises:
         InputError: malformed measurements or in another frame, loads the parameters ignore or
-            need, positions not in mm (:mod:`~testbed.estimator.plausibility`), an unknown method
-            or covariance, a bad outlier option.
+            need, positions not in mm (:mod:`~testbed.estimator.plausibility`), an unknown method,
+            covariance or ``unseen``, a bad outlier option.
         PlausibilityError: residuals far above σ, or compliances no joint can have.
-        IdentifiabilityError: the plan cannot see some parameter combination (named).
+        IdentifiabilityError: the measured poses cannot see some parameter combination (named,
+            with the fix), unless ``unseen="merge"`` merges it.
         ConvergenceError: the iteration did not converge.
     """
     start = time.perf_counter()
@@ -214,6 +236,8 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
     if covariance not in COVARIANCES:
         raise InputError(f"unknown covariance {covariance!r}; choose one of {COVARIANCES}")
     check_outlier_options(drop_outliers, outlier_threshold)
+    if unseen not in UNSEEN:
+        raise InputError(f"unknown unseen={unseen!r}; choose one of {UNSEEN}")
     robot, params, noise, frame, weight = _setting(setting, sigma_mm, robot)
     source = "measurements" if isinstance(measurements, pd.DataFrame) else str(measurements)
     experiments, measured, found = read_measurements(measurements, robot, allow_extra)
@@ -225,6 +249,9 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
     nominal_pred, nominal_b = model.predict_with_jacobian(
         np.zeros(len(params)), experiments.q_rad, experiments.wrench, experiments.target)
     check_positions(measured, nominal_pred, source, frame.name)
+    model, nominal_b, at_poses = _seen_at_poses(model, nominal_b, all_weights, max_condition,
+                                                unseen, (robot, experiments.q_rad, source))
+    params = model.parameters
     sigma = criterion_sigma_mm(noise)
     rows, dropped, fit, conditioning, normalised = _fit_dropping(
         model, experiments, measured, all_weights, (nominal_pred, nominal_b), targets,
@@ -244,7 +271,34 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
                    {"covariance_basis": covariance, "covariance_scale": scale,
                     "rows": rows + 1, "targets": tuple(targets[i] for i in rows),
                     "normalised": normalised, "outlier_threshold": float(outlier_threshold),
-                    "dropped": tuple(dropped)})
+                    "dropped": tuple(dropped), **at_poses})
+
+
+def _seen_at_poses(model, nominal_b, all_weights, max_condition, unseen, where):
+    """The model (and nominal B) of the parameters the measured poses see, and the result's
+    fields on what merged; raises for the unseen unless they are merged.
+
+    ``where`` = (robot, the measured q (m, n) [rad], the measurements' source, for messages).
+    """
+    params = model.parameters
+    seen = seen_at_poses(whiten(nominal_b, all_weights), params, max_condition)
+    if not seen.dropped:
+        return model, nominal_b, {}
+    robot, q_rad, source = where
+    message = f"{source}: {unseen_at_poses_message(seen, robot, q_rad)}"
+    if unseen == "refuse" or not seen.clear_gap:
+        why = "" if seen.clear_gap else f" ({seen.gap_note}: a merge would bias the rest)"
+        error = IdentifiabilityError(message + why)
+        error.combinations = tuple(seen.merge(name) for name in seen.dropped_names)
+        raise error
+    kept = [name for name in params.names if name in seen.base_names]
+    reduced = dataclasses.replace(model, parameters=kept)
+    merged = tuple((seen.names[d], " and ".join(seen.names[seen.base[i]] for i in
+                                                 np.flatnonzero(seen.beta[:, column])))
+                   for column, d in enumerate(seen.dropped))
+    return reduced, nominal_b[..., [params.index(name) for name in kept]], {
+        "merged_at_poses": merged,
+        "combinations_at_poses": {name: seen.combination(name) for name in seen.merged_into}}
 
 
 def _fit_dropping(model, experiments, measured, all_weights, nominal, targets, settings,

@@ -8,6 +8,11 @@ the columns in the order of preference and passes names, units and numbers on.
 
 :func:`identifiable_set` is what a scenario identifies on a robot that names no set of its own
 (docs/scenarios.md, "Any robot"): position-only measurement, the base frame and the SMR known.
+
+A set found on random poses can still be more than some measurements see (axis sweeps that never
+turn a joint): :func:`seen_at_poses` checks it on the measured poses themselves, with the same
+rank tolerance (a column that adds less than 1/√``MAX_CONDITION`` of new motion, scaled, is not
+seen), and :func:`unseen_at_poses_message` names what they cannot see and the poses that would.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from testbed.errors import IdentifiabilityError, InputError
 from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.base_parameters import BaseParameters, find_base_parameters
 from testbed.estimator.estimator_model import EstimatorModel
+from testbed.estimator.information import MAX_CONDITION
 from testbed.pose_set import PoseSet
 from testbed.robot.parameters import ParameterSet, ParameterSpec
 from testbed.robot.robot_model import RobotModel
@@ -36,6 +42,7 @@ SET_SEED = 12  # its seed, fixed: the set of a robot file is one answer, not a d
 # rotations and SMR coordinates merge into them (base_parameters, "Which columns").
 _PREFERENCE = {"offset": 0, "length": 1, "rotation": 2, "frame": 3.5, "compliance": 4}
 _AXIS = "xyz"
+_STILL_DEG = 1.0  # a joint whose measured values span less has not moved, for the fix's advice
 _SETS: dict[tuple, MinimalSet] = {}  # minimal_of's answers by robot file hash and selection
 
 
@@ -82,6 +89,42 @@ def minimal_set(experiments: PoseSet, parameters: str | ParameterSet,
                                            experiments.wrench, experiments.target)
     columns = [model.parameters.index(name) for name in params.names]  # the model's own order
     return find_base_parameters(stack[..., columns], params.names, params.units)
+
+
+def seen_at_poses(weighted_b: np.ndarray, params: ParameterSet,
+                  max_condition: float = MAX_CONDITION) -> BaseParameters:
+    """The base parameters of ``params`` over measured poses, their columns in
+    :func:`preferred_order` (so a parameter the data cannot tell from earlier ones is the one
+    dropped, as in the structural merges).
+
+    Args:
+        weighted_b: W B of the measurements at nominal (B where every coordinate weighs alike),
+            shape (m, 3, p), its columns in the order of ``params``.
+        params: The parameters of the columns.
+        max_condition: The identification's limit on cond(D M D): a column adding less than
+            1/√max_condition of new motion (unit columns) is not seen.
+    """
+    ordered = preferred_order(params)
+    columns = [params.index(name) for name in ordered.names]
+    return find_base_parameters(np.asarray(weighted_b)[..., columns], ordered.names, ordered.units,
+                                tolerance=1.0 / np.sqrt(max_condition))
+
+
+def unseen_at_poses_message(seen: BaseParameters, robot: RobotModel, q_rad: np.ndarray) -> str:
+    """What measurements at ``q_rad`` (m, n) cannot see (``seen`` from :func:`seen_at_poses`),
+    the joints they leave still, and the fix: poses that move them, or the merge."""
+    lines = "; ".join(seen.merge(name) for name in seen.dropped_names)
+    span = np.rad2deg(np.ptp(np.asarray(q_rad, dtype=float), axis=0))
+    still = [f"{robot.joint_names[j]} ({span[j]:.2g} deg)" for j in np.flatnonzero(span < _STILL_DEG)]
+    moves = (f"the joints {', '.join(still)} hardly move in them: measure poses that move them (a "
+             f"sweep of each)" if still else "measure more poses, spread through every joint's "
+             "range (and loads or the arm's weight that turn the joints of a compliance)")
+    kept = ", ".join(seen.merged_into) or "the others"
+    return (f"{len(q_rad)} measurements cannot see every parameter (rank {seen.rank} of "
+            f"{len(seen.names)} at tolerance {seen.tolerance:.0e}, scaled columns): {lines}. "
+            f"Either {moves}, or identify what they see with the merge (unseen='merge', "
+            f"--merge-unseen), which holds {', '.join(seen.dropped_names)} at nominal and says "
+            f"what {kept} then stand for")
 
 
 def identifiable_set(robot: RobotModel, geometric: bool, compliances: bool,
