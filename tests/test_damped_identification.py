@@ -155,7 +155,7 @@ def test_damped_and_plain_gauss_newton_agree_where_both_converge(name):
     plain, plain_converged = gauss_newton_reference(model, plan, measured, weights)
     damped = levenberg_marquardt(model, plan, measured, weights=weights)
     assert plain_converged.all() and damped.converged.all()
-    assert set(damped.stop_reason) <= {"step", "gradient"}
+    assert set(damped.stop_reason) <= {"step", "gradient", "cost"}
     difference = np.abs(damped.estimate - plain)  # relative to each parameter's size
     assert np.all(difference <= 1e-9 * np.max(np.abs(plain), axis=0)), (
         difference / np.max(np.abs(plain), axis=0), damped.stop_reason, damped.damping,

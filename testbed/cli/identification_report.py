@@ -10,7 +10,8 @@ _INTERVAL_PERCENT = f"{100 * INTERVAL_LEVEL:g}"
 _MAX_FOLD_LINES = 20  # folds printed one a line; --holdout-out has them all
 
 _STOPS = {"step": "step tolerance", "gradient": "gradient tolerance",
-         "iterations": "iteration limit", "damping": "damping limit", "linear": "one linear step"}
+         "cost": "round-off floor of the cost", "iterations": "iteration limit",
+         "damping": "damping limit", "linear": "one linear step"}
 
 
 def fit_lines(result, scenario_name: str) -> list[str]:

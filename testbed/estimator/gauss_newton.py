@@ -7,29 +7,37 @@ measurement weighted by W = Σ^(-1/2) when the tracker's error model is not isot
 (:mod:`~testbed.estimator.weighting`).
 
 Each step solves (J̃ᵀJ̃ + λ·3m·I) dz = J̃ᵀr̃ in the scaled parameters z, where J̃ᵀJ̃ has the
-diagonal 3m: λ is Marquardt's damping relative to the normal matrix's diagonal. A step is kept
-when it lowers the cost Σ‖Wᵢrᵢ‖², and λ then follows Nielsen's rule on the gain ratio ρ (the cost's
-fall over the fall the linear model predicts): λ *= max(1/10, 1 − (2ρ − 1)³), down to
-``_MIN_DAMPING``, where the step is the Gauss–Newton step to ~1e-12. A step that does not lower the
-cost, or that the model cannot evaluate (joint statics that no longer converge), is refused: the set
-stays where it was and λ *= ν, ν doubling with each refusal in a row (Nielsen 1999, Madsen,
-Nielsen & Tingleff 2004, *Methods for non-linear least squares problems*, §3.2). Near the minimum the cost
-cannot judge a step: its rounding (residuals of ~1e-13 mm on coordinates of metres) is ~1e-10 of
-it, so a step predicted to lower it by less than ``_COST_ROUNDOFF`` of it is kept as it is, the
-Gauss–Newton step of a converging fit; judged by the cost, it would be refused and the fit would
-stall ~1e-7 (relative) short of the minimum. Gauss–Newton
-alone takes every step: an SMR a few mm off the last joint's axis, measured on axis sweeps, gives
-a near-null direction along which its first step flies to a singular normal matrix; the damped
-step stays where the model is good. Where both converge, they stop at the same stationary point.
+diagonal 3m: λ is Marquardt's damping relative to the normal matrix's diagonal. It starts at
+``_MIN_DAMPING``, where the step is the Gauss–Newton step to ~1e-12, and stays there while the
+steps lower the cost Σ‖Wᵢrᵢ‖²: a fit Gauss–Newton converges on takes its steps, no more. A step
+that does not lower the cost, or that the model cannot evaluate (joint statics that no longer
+converge), is refused: the set stays where it was, λ goes to ``_INITIAL_DAMPING`` (from the floor)
+or *= ν, ν doubling with each refusal in a row; after a kept step λ follows Nielsen's rule on the
+gain ratio ρ (the cost's fall over the fall the linear model predicts): λ *= max(1/3,
+1 − (2ρ − 1)³), down to the floor (Nielsen 1999; Madsen, Nielsen & Tingleff 2004, *Methods for
+non-linear least squares problems*, §3.2). Near the minimum the cost cannot judge a step: its
+rounding (residuals of ~1e-13 mm on coordinates of metres) is ~1e-10 of it, so a step predicted to
+lower it by less than ``_COST_ROUNDOFF`` of it is kept as it is, the Gauss–Newton step of a
+converging fit; judged by the cost, it would be refused and the fit would stall ~1e-7 (relative)
+short of the minimum. Gauss–Newton alone takes every step: an SMR a few mm off the last joint's
+axis, measured on axis sweeps, gives a near-null direction along which its first step flies to a
+singular normal matrix; the damped step stays where the model is good. Where both converge, they
+stop at the same stationary point.
 
 Each set has its own damping and stops on its own (stopped sets are frozen, so a set's estimate
-does not depend on which other sets share the batch), for the first of these reasons:
+does not depend on which other sets share the batch; a batch the model cannot evaluate is halved
+until the failing sets stand alone), for the first of these reasons:
 
-- ``"step"``: a kept (or round-off-small) step below ``xtol (xtol + ‖z‖)`` in scaled parameters;
+- ``"step"``: a kept (or round-off-small) step below ``xtol (xtol + ‖z‖)`` in scaled parameters,
+  with λ at most ``_STEP_DAMPING`` (a step the damping made small is no sign of a minimum);
 - ``"gradient"``: every column of J̃ at most ``gtol`` from orthogonal to the residual r̃
   (cos of the angle), the first-order optimality of a least-squares fit, or r̃ = 0;
+- ``"cost"``: ``_STALLED_STEPS`` undamped steps in a row each lowering the cost by less than
+  ``_STALL`` of it: the fit sits at its round-off floor, where the step tolerance may never be met;
 - ``"iterations"``: the iteration limit (not converged);
-- ``"damping"``: λ above ``_MAX_DAMPING`` without a step that lowers the cost (not converged).
+- ``"damping"``: λ above ``_MAX_DAMPING`` without a step that lowers the cost (not converged);
+- ``"statics"``: the same, the last refused step one the model could not evaluate: the minimum
+  lies beyond the parameters where the model's joint statics converge (not converged).
 """
 
 from __future__ import annotations
@@ -46,13 +54,16 @@ from testbed.pose_set import PoseSet
 XTOL = 1e-10  # relative step tolerance, in scaled parameters
 _GTOL = 1e-12  # largest cos(column, residual) of a stationary point
 MAX_ITERATIONS = 200  # steps tried, kept or refused
-_INITIAL_DAMPING = 1e-4  # Marquardt's λ of the first step, relative to the normal matrix's diagonal
+_INITIAL_DAMPING = 1e-4  # λ after a refused undamped step, relative to the normal matrix's diagonal
 _MIN_DAMPING = 1e-12
 _MAX_DAMPING = 1e10
 _COST_ROUNDOFF = 1e-9  # a step predicted to lower the cost by less is kept unjudged
-_FASTEST_DECREASE = 0.1  # the smallest factor on λ after a kept step
-_STOP_REASONS = ("step", "gradient", "iterations", "damping")
-_CONVERGED_REASONS = ("step", "gradient")
+_FASTEST_DECREASE = 1.0 / 3.0  # the smallest factor on λ after a kept step (Nielsen's)
+_STALL = 1e-12  # a kept step lowering the cost by less, relative, is stalled
+_STALLED_STEPS = 3  # stalled undamped steps in a row that end a fit (its round-off floor)
+_STEP_DAMPING = 1.0  # largest λ of a small step that ends a fit
+_STOP_REASONS = ("step", "gradient", "cost", "iterations", "damping", "statics")
+_CONVERGED_REASONS = ("step", "gradient", "cost")
 
 
 @dataclass(frozen=True)
@@ -64,7 +75,7 @@ class LevenbergMarquardtResult:
         residuals_mm: Shape (T, m, 3), measured minus predicted at the estimate.
         jacobian: dp/dX at the estimate, shape (T, m, 3, p).
         iterations: Steps tried (kept or refused), shape (T,).
-        converged: Shape (T,): stopped for ``"step"`` or ``"gradient"``.
+        converged: Shape (T,): stopped for ``"step"``, ``"gradient"`` or ``"cost"``.
         damping: λ at the stop, relative to the normal matrix's diagonal, shape (T,).
         stop_reason: Why each set stopped, one of :data:`_STOP_REASONS`, shape (T,).
         cost: Σ‖Wᵢrᵢ‖² at the estimate, shape (T,), in [mm²] without weights (W in [1/mm]:
@@ -109,9 +120,11 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
             "the model's joint statics do not converge at the nominal parameters: check the "
             "compliances (µrad/(N*m) are 1e-6) and the loads (N, N*m) of the plan")
     cost = _cost(measured - pred, weights)
-    damping = np.full(trials, _INITIAL_DAMPING)
+    damping = np.full(trials, _MIN_DAMPING)  # the Gauss–Newton step first
     growth = np.full(trials, 2.0)  # Nielsen's ν: the factor on λ after a refused step
     iterations = np.zeros(trials, dtype=int)
+    stalls = np.zeros(trials, dtype=int)  # stalled steps in a row
+    unevaluated = np.zeros(trials, dtype=bool)  # the last step refused: the model failed there
     reason = np.full(trials, "", dtype=object)
     for it in range(1, max_iterations + 1):
         active = np.flatnonzero(reason == "")
@@ -134,26 +147,49 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
         small = dz_norm <= xtol * (xtol + np.linalg.norm(scale * trial_x, axis=-1))
         unjudged = predicted <= _COST_ROUNDOFF * cost[active]  # below what the cost resolves
         keep = evaluated & ((trial_cost < cost[active]) | small | unjudged)
+        # undamped steps the cost cannot tell from none, several in a row: the fit is at its
+        # round-off floor (one alone may be a converging step the step tolerance takes next)
+        stalled = keep & (damping[active] <= _MIN_DAMPING) & (
+            cost[active] - trial_cost <= _STALL * cost[active])
+        stalls[active] = np.where(stalled, stalls[active] + 1, np.where(keep, 0, stalls[active]))
         gain = (cost[active] - trial_cost) / np.where(predicted > 0, predicted, np.inf)
         kept = active[keep]
         x[kept], pred[kept], jac[kept] = trial_x[keep], trial_pred[keep], trial_jac[keep]
         cost[kept] = trial_cost[keep]
-        decrease = np.maximum(_FASTEST_DECREASE, 1.0 - (2.0 * np.clip(gain, 0.0, 1.0) - 1.0) ** 3)
-        damping[active] = np.where(keep, np.maximum(damping[active] * decrease, _MIN_DAMPING),
-                                   damping[active] * growth[active])
-        growth[active] = np.where(keep, 2.0, 2.0 * growth[active])
+        damping_used = damping[active]
+        unevaluated[active] = np.where(keep, False, ~evaluated)
+        damping[active], growth[active] = _next_damping(damping[active], growth[active], keep,
+                                                        gain)
         iterations[active] = it
-        reason[active[keep & small]] = "step"
-        reason[active[~keep & (damping[active] > _MAX_DAMPING)]] = "damping"
+        # a small step counts only when the damping did not make it small (a fit held at the edge
+        # of the statics' region takes ever smaller damped steps without being at a minimum)
+        reason[active[keep & small & (damping_used <= _STEP_DAMPING)]] = "step"
+        reason[active[(stalls[active] >= _STALLED_STEPS) & ~small]] = "cost"
+        limit = ~keep & (damping[active] > _MAX_DAMPING)
+        reason[active[limit]] = np.where(unevaluated[active[limit]], "statics", "damping")
     reason[reason == ""] = "iterations"
     return LevenbergMarquardtResult(x, measured - pred, jac, iterations,
                                     np.isin(reason, _CONVERGED_REASONS), damping,
                                     reason.astype(str), cost)
 
 
+def _next_damping(damping: np.ndarray, growth: np.ndarray, keep: np.ndarray, gain: np.ndarray):
+    """λ and ν after a step of each set: a kept step lowers λ by Nielsen's factor on its gain
+    ratio (down to the undamped floor), a refused one raises it by ν (from the floor straight to
+    ``_INITIAL_DAMPING``: doubling from 1e-12 would take some eight more refusals) and doubles ν."""
+    decrease = np.maximum(_FASTEST_DECREASE, 1.0 - (2.0 * np.clip(gain, 0.0, 1.0) - 1.0) ** 3)
+    kept = np.maximum(damping * decrease, _MIN_DAMPING)
+    refused = np.where(damping <= _MIN_DAMPING, _INITIAL_DAMPING, damping * growth)
+    return np.where(keep, kept, refused), np.where(keep, 2.0, 2.0 * growth)
+
+
 def _evaluate(model: EstimatorModel, experiments: PoseSet, x: np.ndarray):
     """Predictions (T, m, 3) and Jacobians (T, m, 3, p) at x (T, p), and which sets the model
-    could evaluate (T,): a set whose joint statics fail gets nan and ``False``."""
+    could evaluate (T,): a set whose joint statics fail gets nan and ``False``.
+
+    The model fails a whole batch for one set's statics: the batch is halved until the failing
+    sets stand alone, about 2 log2(T) evaluations per failing set instead of one per set.
+    """
     q, wrench = experiments.q_rad, experiments.wrench
     try:
         pred, jac = model.predict_with_jacobian(x[:, None, :], q, wrench, experiments.target)
@@ -163,13 +199,10 @@ def _evaluate(model: EstimatorModel, experiments: PoseSet, x: np.ndarray):
     m, p = len(experiments), x.shape[-1]
     pred, jac = np.full((len(x), m, 3), np.nan), np.full((len(x), m, 3, p), np.nan)
     ok = np.zeros(len(x), dtype=bool)
-    for t in range(len(x)):  # only when some set's step left the statics' region
-        try:
-            pred[t], jac[t] = model.predict_with_jacobian(x[t, None, :], q, wrench,
-                                                       experiments.target)
-            ok[t] = True
-        except ConvergenceError:
-            pass
+    if len(x) > 1:  # only when some set's step left the statics' region
+        half = len(x) // 2
+        for part in (slice(0, half), slice(half, None)):
+            pred[part], jac[part], ok[part] = _evaluate(model, experiments, x[part])
     return pred, jac, ok
 
 

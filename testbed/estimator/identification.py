@@ -107,8 +107,9 @@ class IdentificationResult:
             when the error model explains them ((σ̂/σ)² for the isotropic model).
         damping: Marquardt's λ at the stop, relative to the normal matrix's diagonal (nan for
             the linear estimate).
-        stop_reason: Why the iteration stopped: ``"step"`` or ``"gradient"`` tolerance
-            (:mod:`~testbed.estimator.gauss_newton`); ``"linear"`` for the one linear step.
+        stop_reason: Why the iteration stopped: ``"step"`` or ``"gradient"`` tolerance, or
+            ``"cost"`` (its round-off floor; :mod:`~testbed.estimator.gauss_newton`);
+            ``"linear"`` for the one linear step.
         cost: Σ‖Wᵢrᵢ‖² at the estimate, [mm²] for the isotropic model (dimensionless weighted).
         covariance_basis: ``"stated"`` (the tracker's σ) or ``"scaled"`` (by χ²/dof).
         covariance_scale: The factor on every standard error: 1 when stated, √(χ²/dof)
@@ -216,28 +217,19 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
         drop_outliers: Remove up to this many outliers (normalised residual above
             ``outlier_threshold``), the largest first, refitting after each.
         outlier_threshold: The normalised residual above which a row is an outlier.
-        unseen: What to do with parameters the measured poses cannot see (see the module):
-            ``"refuse"`` (an ``IdentifiabilityError`` naming them and the poses that would show
-            them) or ``"merge"`` (hold them at nominal, identify what the poses see).
+        unseen: ``"refuse"`` or ``"merge"`` the parameters the measured poses cannot see.
 
     Raises:
         InputError: malformed measurements or in another frame, loads the parameters ignore or
             need, positions not in mm (:mod:`~testbed.estimator.plausibility`), an unknown method,
             covariance or ``unseen``, a bad outlier option.
         PlausibilityError: residuals far above σ, or compliances no joint can have.
-        IdentifiabilityError: the measured poses cannot see some parameter combination (named,
-            with the fix), unless ``unseen="merge"`` merges it.
+        IdentifiabilityError: the poses cannot see some combination (named, with the fix).
         ConvergenceError: the iteration did not converge.
     """
     start = time.perf_counter()
-    if method not in _METHODS:
-        raise InputError(f"unknown identification method '{method}'; choose one of {_METHODS}")
-    covariance = covariance or ("scaled" if accept_residuals else "stated")
-    if covariance not in COVARIANCES:
-        raise InputError(f"unknown covariance {covariance!r}; choose one of {COVARIANCES}")
-    check_outlier_options(drop_outliers, outlier_threshold)
-    if unseen not in UNSEEN:
-        raise InputError(f"unknown unseen={unseen!r}; choose one of {UNSEEN}")
+    covariance = _checked_options(method, covariance, accept_residuals, unseen,
+                                  (drop_outliers, outlier_threshold))
     robot, params, noise, frame, weight = _setting(setting, sigma_mm, robot)
     source = "measurements" if isinstance(measurements, pd.DataFrame) else str(measurements)
     experiments, measured, found = read_measurements(measurements, robot, allow_extra)
@@ -251,8 +243,7 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
     check_positions(measured, nominal_pred, source, frame.name)
     model, nominal_b, at_poses = _seen_at_poses(model, nominal_b, all_weights, max_condition,
                                                 unseen, (robot, experiments.q_rad, source))
-    params = model.parameters
-    sigma = criterion_sigma_mm(noise)
+    params, sigma = model.parameters, criterion_sigma_mm(noise)  # the parameters the poses see
     rows, dropped, fit, conditioning, normalised = _fit_dropping(
         model, experiments, measured, all_weights, (nominal_pred, nominal_b), targets,
         (method, xtol, max_iterations, max_condition, sigma, covariance == "scaled"),
@@ -272,6 +263,20 @@ def identify(measurements: pd.DataFrame | str | Path, setting: ScenarioOnRobot |
                     "rows": rows + 1, "targets": tuple(targets[i] for i in rows),
                     "normalised": normalised, "outlier_threshold": float(outlier_threshold),
                     "dropped": tuple(dropped), **at_poses})
+
+
+def _checked_options(method: str, covariance: str | None, accept_residuals: bool, unseen: str,
+                     outliers: tuple[int, float]) -> str:
+    """The covariance (its default with ``accept_residuals``), once the method, the covariance
+    and ``unseen`` are each one of theirs and the outlier options (count, threshold) hold."""
+    check_outlier_options(*outliers)
+    covariance = covariance or ("scaled" if accept_residuals else "stated")
+    for what, value, choices in (("identification method", method, _METHODS),
+                                 ("covariance", covariance, COVARIANCES),
+                                 ("unseen", unseen, UNSEEN)):
+        if value not in choices:
+            raise InputError(f"unknown {what} {value!r}; choose one of {choices}")
+    return covariance
 
 
 def _seen_at_poses(model, nominal_b, all_weights, max_condition, unseen, where):
@@ -417,6 +422,8 @@ def _fit(model, experiments, measured, nominal, method, xtol, max_iterations, co
     core = levenberg_marquardt(model, experiments, measured[None], xtol, max_iterations,
                                None if weights is None else weights[None])
     reason = str(core.stop_reason[0])
+    if reason == "statics":
+        raise ConvergenceError(_statics_message(model, core))
     if not core.converged[0]:
         why = (f"did not converge in {max_iterations} iterations" if reason == "iterations" else
                f"found no step that lowers the cost (damping {core.damping[0]:.3g}) after "
@@ -429,6 +436,20 @@ def _fit(model, experiments, measured, nominal, method, xtol, max_iterations, co
     convergence = {"iterations": int(core.iterations[0]), "damping": float(core.damping[0]),
                    "stop_reason": reason, "cost": float(core.cost[0])}
     return core.estimate[0], convergence, core.residuals_mm[0], core.jacobian[0]
+
+
+def _statics_message(model, core) -> str:
+    """Why a fit stopped at the edge of the region where the model's joint statics converge:
+    the compliances it had reached there."""
+    params = model.parameters
+    shown = [f"{name} = {value:.3g} rad/(N*m)" for name, value, spec in
+             zip(params.names, core.estimate[0], params.specs, strict=True)
+             if spec.kind == "compliance"]
+    return (f"the fit reached compliances where the model's joint statics no longer converge "
+            f"(after {core.iterations[0]} iterations): {'; '.join(shown) or 'none identified'}. "
+            f"The least-squares estimate lies beyond them: the measurements see some of these "
+            f"compliances too weakly to hold them near any joint's value; add loads or poses "
+            f"that turn those joints (or identify fewer compliances)")
 
 
 def _setting(setting, sigma_mm, robot: RobotModel | None):
