@@ -294,7 +294,7 @@ def _seen_at_poses(model, nominal_b, all_weights, max_condition, unseen, where):
     if unseen == "refuse" or not seen.clear_gap:
         why = "" if seen.clear_gap else f" ({seen.gap_note}: a merge would bias the rest)"
         error = IdentifiabilityError(message + why)
-        error.combinations = tuple(seen.merge(name) for name in seen.dropped_names)
+        error.combinations = seen.dropped_names
         raise error
     kept = [name for name in params.names if name in seen.base_names]
     reduced = dataclasses.replace(model, parameters=kept)

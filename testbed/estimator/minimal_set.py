@@ -120,11 +120,12 @@ def unseen_at_poses_message(seen: BaseParameters, robot: RobotModel, q_rad: np.n
              f"sweep of each)" if still else "measure more poses, spread through every joint's "
              "range (and loads or the arm's weight that turn the joints of a compliance)")
     kept = ", ".join(seen.merged_into) or "the others"
-    return (f"{len(q_rad)} measurements cannot see every parameter (rank {seen.rank} of "
-            f"{len(seen.names)} at tolerance {seen.tolerance:.0e}, scaled columns): {lines}. "
-            f"Either {moves}, or identify what they see with the merge (unseen='merge', "
-            f"--merge-unseen), which holds {', '.join(seen.dropped_names)} at nominal and says "
-            f"what {kept} then stand for")
+    dropped = ", ".join(seen.dropped_names)
+    return (f"the plan of {len(q_rad)} measurements does not see {dropped}. At its poses {lines} "
+            f"(rank {seen.rank} of {len(seen.names)} at tolerance {seen.tolerance:.0e} of the "
+            f"scaled columns). Either {moves}, or drop them from the parameter set, or identify "
+            f"what they see with the merge (unseen='merge', --merge-unseen), which holds "
+            f"{dropped} at nominal and says what {kept} then stand for")
 
 
 def identifiable_set(robot: RobotModel, geometric: bool, compliances: bool,
