@@ -132,8 +132,10 @@ def test_predict_on_the_fitted_rows_of_a_gravity_model_gives_the_fits_residuals(
 def test_the_committed_cell_example_predicts_its_own_plan_to_its_residual_rms(example_fit, robot):
     _, result = example_fit
     committed = read_identified_model(EXAMPLE / "identified.csv")
-    np.testing.assert_allclose(committed.estimate, result.estimate, rtol=0,
-                               atol=1e-6 * committed.std.min())
+    # each parameter to a millionth of its own standard error (a compliance's is 1e-9 of a
+    # length's: one scalar bound would ask the lengths for digits beyond the solver's tolerance)
+    np.testing.assert_array_less(np.abs(committed.estimate - result.estimate),
+                                 1e-6 * committed.std)
     experiments, measured, _ = read_measurements(EXAMPLE / "measurements.csv", robot)
     residuals = measured - committed.predict_mm(experiments)
     assert np.sqrt(np.mean(residuals**2)) == pytest.approx(result.rms_mm, rel=1e-9)
