@@ -36,8 +36,9 @@ until the failing sets stand alone), for the first of these reasons:
   ``_STALL`` of it: the fit sits at its round-off floor, where the step tolerance may never be met;
 - ``"iterations"``: the iteration limit (not converged);
 - ``"damping"``: λ above ``_MAX_DAMPING`` without a step that lowers the cost (not converged);
-- ``"statics"``: the same, the last refused step one the model could not evaluate: the minimum
-  lies beyond the parameters where the model's joint statics converge (not converged).
+- ``"statics"``: the same, the last refused step one the model could not evaluate, or
+  ``_EDGE_FAILURES`` such steps: the minimum lies beyond the parameters where the model's joint
+  statics converge, and the damped steps would only creep along that edge (not converged).
 """
 
 from __future__ import annotations
@@ -62,6 +63,7 @@ _FASTEST_DECREASE = 1.0 / 3.0  # the smallest factor on λ after a kept step (Ni
 _STALL = 1e-12  # a kept step lowering the cost by less, relative, is stalled
 _STALLED_STEPS = 3  # stalled undamped steps in a row that end a fit (its round-off floor)
 _STEP_DAMPING = 1.0  # largest λ of a small step that ends a fit
+_EDGE_FAILURES = 5  # steps the model cannot evaluate that end a fit at the edge of its region
 _STOP_REASONS = ("step", "gradient", "cost", "iterations", "damping", "statics")
 _CONVERGED_REASONS = ("step", "gradient", "cost")
 
@@ -125,6 +127,7 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
     iterations = np.zeros(trials, dtype=int)
     stalls = np.zeros(trials, dtype=int)  # stalled steps in a row
     unevaluated = np.zeros(trials, dtype=bool)  # the last step refused: the model failed there
+    failures = np.zeros(trials, dtype=int)  # steps the model could not evaluate
     reason = np.full(trials, "", dtype=object)
     for it in range(1, max_iterations + 1):
         active = np.flatnonzero(reason == "")
@@ -158,6 +161,7 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
         cost[kept] = trial_cost[keep]
         damping_used = damping[active]
         unevaluated[active] = np.where(keep, False, ~evaluated)
+        failures[active] += ~evaluated
         damping[active], growth[active] = _next_damping(damping[active], growth[active], keep,
                                                         gain)
         iterations[active] = it
@@ -167,6 +171,7 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
         reason[active[(stalls[active] >= _STALLED_STEPS) & ~small]] = "cost"
         limit = ~keep & (damping[active] > _MAX_DAMPING)
         reason[active[limit]] = np.where(unevaluated[active[limit]], "statics", "damping")
+        reason[active[~evaluated & (failures[active] >= _EDGE_FAILURES)]] = "statics"
     reason[reason == ""] = "iterations"
     return LevenbergMarquardtResult(x, measured - pred, jac, iterations,
                                     np.isin(reason, _CONVERGED_REASONS), damping,
