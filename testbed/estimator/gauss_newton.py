@@ -126,7 +126,6 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
     growth = np.full(trials, 2.0)  # Nielsen's ν: the factor on λ after a refused step
     iterations = np.zeros(trials, dtype=int)
     stalls = np.zeros(trials, dtype=int)  # stalled steps in a row
-    unevaluated = np.zeros(trials, dtype=bool)  # the last step refused: the model failed there
     failures = np.zeros(trials, dtype=int)  # steps the model could not evaluate
     reason = np.full(trials, "", dtype=object)
     for it in range(1, max_iterations + 1):
@@ -160,7 +159,6 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
         x[kept], pred[kept], jac[kept] = trial_x[keep], trial_pred[keep], trial_jac[keep]
         cost[kept] = trial_cost[keep]
         damping_used = damping[active]
-        unevaluated[active] = np.where(keep, False, ~evaluated)
         failures[active] += ~evaluated
         damping[active], growth[active] = _next_damping(damping[active], growth[active], keep,
                                                         gain)
@@ -170,7 +168,7 @@ def levenberg_marquardt(model: EstimatorModel, experiments: PoseSet,
         reason[active[keep & small & (damping_used <= _STEP_DAMPING)]] = "step"
         reason[active[(stalls[active] >= _STALLED_STEPS) & ~small]] = "cost"
         limit = ~keep & (damping[active] > _MAX_DAMPING)
-        reason[active[limit]] = np.where(unevaluated[active[limit]], "statics", "damping")
+        reason[active[limit]] = np.where(evaluated[limit], "damping", "statics")
         reason[active[~evaluated & (failures[active] >= _EDGE_FAILURES)]] = "statics"
     reason[reason == ""] = "iterations"
     return LevenbergMarquardtResult(x, measured - pred, jac, iterations,
