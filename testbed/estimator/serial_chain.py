@@ -73,17 +73,10 @@ def _soa_times(rotation: np.ndarray, matrix: np.ndarray, out: np.ndarray | None 
 
 
 def _soa_apply(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """``rotation @ vector`` for rotations (3, 3, N) and one vector (3,) or a batch (3, N).
-
-    A constant vector's zero components (most of a link's offsets and axes) are skipped.
-    """
-    if vector.ndim > 1:
-        return rotation[:, 0] * vector[0] + rotation[:, 1] * vector[1] + rotation[:, 2] * vector[2]
-    out = None
-    for k in np.flatnonzero(vector):
-        term = rotation[:, k] * vector[k]
-        out = term if out is None else out + term
-    return np.zeros(rotation.shape[1:]) if out is None else out
+    """``rotation @ vector`` for rotations (3, 3, N) and one vector (3,) or a batch (3, N)."""
+    if vector.ndim == 1:
+        vector = vector[:, None]
+    return rotation[:, 0] * vector[0] + rotation[:, 1] * vector[1] + rotation[:, 2] * vector[2]
 
 
 def _soa_turn(rotation: np.ndarray, axis: np.ndarray, s: np.ndarray, c: np.ndarray,
