@@ -45,72 +45,26 @@ def _rotation_about(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
 
-# The chain is evaluated component-major: a batch of rotations is an array (3, 3, N) and of
-# vectors (3, N), each entry a contiguous run over the N configurations. A 3x3 product is then
-# nine multiply-adds of whole rows, where the (N, 3, 3) layout gives numpy strided columns of
-# three; the poses are handed out in the (..., 3, 3) layout.
-
-
-def _soa_times(rotation: np.ndarray, matrix: np.ndarray, out: np.ndarray | None = None):
-    """``rotation @ matrix`` for rotations (3, 3, N) and one matrix (3, 3) or a batch (3, 3, N).
-
-    A constant signed permutation (the frames of industrial arms' files) only moves columns.
-    """
-    if out is None:
-        out = np.empty(rotation.shape if matrix.ndim == 2 else
-                       np.broadcast_shapes(rotation.shape, matrix.shape))
-    if matrix.ndim == 2 and np.all(np.isin(matrix, (-1.0, 0.0, 1.0))) and np.all(
-            np.abs(matrix).sum(axis=0) == 1):
-        for b in range(3):
-            a = int(np.argmax(np.abs(matrix[:, b])))
-            np.multiply(rotation[:, a], matrix[a, b], out=out[:, b])
-        return out
-    for b in range(3):
-        np.multiply(rotation[:, 0], matrix[0, b], out=out[:, b])
-        out[:, b] += rotation[:, 1] * matrix[1, b]
-        out[:, b] += rotation[:, 2] * matrix[2, b]
-    return out
-
-
-def _soa_apply(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """``rotation @ vector`` for rotations (3, 3, N) and one vector (3,) or a batch (3, N)."""
-    if vector.ndim == 1:
-        vector = vector[:, None]
-    return rotation[:, 0] * vector[0] + rotation[:, 1] * vector[1] + rotation[:, 2] * vector[2]
-
-
-def _soa_turn(rotation: np.ndarray, axis: np.ndarray, s: np.ndarray, c: np.ndarray,
-              out: np.ndarray) -> np.ndarray:
-    """``rotation @ Rot(axis, angle)`` into ``out``, for rotations (3, 3, N), a unit axis (3,)
-    and sin and cos of the angles (N,).
+def _rotate_about(rotation: np.ndarray, axis: np.ndarray, s: np.ndarray, c: np.ndarray):
+    """``rotation @ Rot(axis, angle)`` given sin and cos of the angle, batched.
 
     Industrial arms turn about coordinate axes of their link frames, where the product only mixes
-    two columns.
+    two columns; that path is several times faster than a batched 3x3 product.
     """
     aligned = np.flatnonzero(np.abs(axis) == 1.0)
     if aligned.size == 1:
         i = int(aligned[0])
         s = s * axis[i]
         u, v = (i + 1) % 3, (i + 2) % 3
-        col_u, col_v = rotation[:, u], rotation[:, v]
-        out[:, i] = rotation[:, i]
-        out[:, u] = c * col_u + s * col_v
-        out[:, v] = c * col_v - s * col_u
+        col_u, col_v = rotation[..., :, u], rotation[..., :, v]
+        out = np.empty(np.broadcast_shapes(rotation.shape, s.shape + (3, 3)))
+        out[..., :, i] = rotation[..., :, i]
+        out[..., :, u] = c[..., None] * col_u + s[..., None] * col_v
+        out[..., :, v] = c[..., None] * col_v - s[..., None] * col_u
         return out
     k = _skew(axis)
-    local = (np.eye(3)[:, :, None] + s * k[:, :, None] + (1.0 - c) * (k @ k)[:, :, None])
-    return _soa_times(rotation, local, out)
-
-
-def _soa(array: np.ndarray, batch: tuple, size: int, trailing: tuple) -> np.ndarray:
-    """An array (..., *trailing) broadcast to the batch, as (*trailing, N)."""
-    flat = np.broadcast_to(array, batch + trailing).reshape((size,) + trailing)
-    return np.ascontiguousarray(np.moveaxis(flat, 0, -1))
-
-
-def _batch_major(array: np.ndarray, batch: tuple) -> np.ndarray:
-    """An array (*trailing, N) as (*batch, *trailing), contiguous."""
-    return np.ascontiguousarray(np.moveaxis(array, -1, 0)).reshape(batch + array.shape[:-1])
+    local = np.eye(3) + s[..., None, None] * k + (1.0 - c[..., None, None]) * (k @ k)
+    return rotation @ local
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays
@@ -211,34 +165,30 @@ class SerialChain:
             if np.any(shifts[..., n + 1:, :]):
                 target_shifts = shifts[..., n + 1:, :]
         batch = q.shape[:-1]
-        size = int(np.prod(batch, dtype=int))
-        if translations.ndim > 2:
-            translations = _soa(translations, batch, size, (n + 1, 3))  # (n+1, 3, N)
-        q_soa = _soa(q, batch, size, (n,))  # (n, N)
-        s, c = np.sin(q_soa), np.cos(q_soa)
-        rotations = np.empty((n, 3, 3, size))
-        origins = np.empty((n, 3, size))
-        axes_world = np.empty((n, 3, size))
-        rotation = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, size))
-        origin = np.zeros((3, size))
+        translations = np.broadcast_to(translations, batch + (n + 1, 3))
+        s, c = np.sin(q), np.cos(q)
+        rotations = np.empty(batch + (n, 3, 3))
+        origins = np.empty(batch + (n, 3))
+        axes_world = np.empty(batch + (n, 3))
+        rotation = np.broadcast_to(np.eye(3), batch + (3, 3))
+        origin = np.zeros(batch + (3,))
         for j in range(n):
-            origin = origin + _soa_apply(rotation, translations[j])
+            origin = origin + np.einsum("...ij,...j->...i", rotation, translations[..., j, :])
             if not self._identity_placement[j]:
-                rotation = _soa_times(rotation, self.placement_rotation[j])
+                rotation = rotation @ self.placement_rotation[j]
             if turns is not None and turns[j] is not None:
-                rotation = _soa_times(rotation, _soa(turns[j], batch, size, (3, 3)))
-            origins[j] = origin
+                rotation = rotation @ turns[j]
+            origins[..., j, :] = origin
             if self.prismatic[j]:
-                axes_world[j] = _soa_apply(rotation, self.axes[j])
-                origin = origin + (MM_PER_M * q_soa[j]) * axes_world[j]
-                rotations[j] = rotation
+                axis = rotation @ self.axes[j]
+                origin = origin + (MM_PER_M * q[..., j, None]) * axis
             else:
-                rotation = _soa_turn(rotation, self.axes[j], s[j], c[j], out=rotations[j])
-                axes_world[j] = _soa_apply(rotation, self.axes[j])
-        tool_origin = _batch_major(origin + _soa_apply(rotation, translations[n]), batch)
-        tool_rotation = _batch_major(_soa_times(rotation, self.placement_rotation[n]), batch)
-        rotations = _batch_major(rotations, batch)  # (..., n, 3, 3)
-        origins, axes_world = _batch_major(origins, batch), _batch_major(axes_world, batch)
+                rotation = _rotate_about(rotation, self.axes[j], s[..., j], c[..., j])
+                axis = rotation @ self.axes[j]
+            rotations[..., j, :, :] = rotation
+            axes_world[..., j, :] = axis
+        tool_origin = origin + np.einsum("...ij,...j->...i", rotation, translations[..., n, :])
+        tool_rotation = rotation @ self.placement_rotation[n]
         angles = None if turns is None else deviation.placement_rotations_rad()
         return ChainPose(self, rotations, origins, axes_world, tool_rotation, tool_origin,
                          target_shifts, angles, q)
