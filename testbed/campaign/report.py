@@ -219,7 +219,7 @@ def _calibrated_text(calibrated: dict) -> str:
             f"the model's angles, not the controller's." if files else "No calibrated model "
             "files were written.")
     for note in calibrated.get("notes", ()):
-        text += f" {note[0].upper()}{note[1:]}."
+        text += f" The file's {note}."
     refused = "; ".join(f"{kind}: {why}" for kind, why in calibrated["refused"].items())
     return f"{text} Not written: {refused}." if refused else text
 
