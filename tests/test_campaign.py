@@ -58,6 +58,10 @@ def test_quick_campaign_runs_end_to_end_and_its_prediction_holds(quick_campaigns
     assert summary == saved
     assert "ρ0 predicted" in (out / "report.md").read_text()
     assert "base64," in (out / "report.html").read_text()
+    # [run] export = false (QUICK): nothing goes back to the robot, and the report says so
+    assert not (out / "program").exists() and not (out / "calibrated").exists()
+    assert "No measuring program was written: not asked for" in (out / "report.md").read_text()
+    assert "No calibrated model files were written." in (out / "report.md").read_text()
 
 
 def test_command_line_quick_campaign_renders_snapshots(tmp_path, capsys):

@@ -1,4 +1,6 @@
-"""What a campaign sends back to the robot: the measuring program in its folder and its report."""
+"""What a campaign sends back to the robot: the measuring program, the calibrated model and the
+compensated commands in its folder and its report (tests/test_campaign.py: a campaign without
+them)."""
 
 from __future__ import annotations
 
@@ -23,15 +25,13 @@ CONFIG = ('[scenario]\nname = "{scenario}"\n[plan]\nplanner = "random"\nm = 8\n'
 def campaigns(tmp_path_factory):
     runs = {}
 
-    def run(scenario: str, *options: str):
-        key = (scenario, options)
-        if key not in runs:
+    def run(scenario: str):
+        if scenario not in runs:
             root = tmp_path_factory.mktemp(scenario)
             (root / "c.toml").write_text(CONFIG.format(scenario=scenario))
-            assert main(["--config", str(root / "c.toml"), "--out", str(root / "out"),
-                         *options]) == 0
-            runs[key] = root / "out"
-        return runs[key]
+            assert main(["--config", str(root / "c.toml"), "--out", str(root / "out")]) == 0
+            runs[scenario] = root / "out"
+        return runs[scenario]
 
     return run
 
@@ -71,11 +71,12 @@ def test_the_kr270_campaign_program_is_a_krl_module_that_passes_the_syntax_check
     assert not module.problems
 
 
-@pytest.mark.parametrize("scenario", ["cell", "combined"])
 def test_the_campaign_writes_the_calibrated_model_that_mujoco_and_pinocchio_load_as_identified(
-        campaigns, scenario):
-    """The files of calibrated/ put the smr where identified.csv predicts it (the exporter's own
-    tests check every kind of parameter at 1,000 poses; here, that the campaign wires them)."""
+        campaigns):
+    """The files of calibrated/ put the smr where identified.csv predicts it, unloaded and without
+    the weight (the combined scenario; the exporter's own tests check every kind of parameter, the
+    weight's statics and loads at 1,000 poses; here, that the campaign wires them)."""
+    scenario = "combined"
     import mujoco
     import pinocchio
 
@@ -88,8 +89,7 @@ def test_the_campaign_writes_the_calibrated_model_that_mujoco_and_pinocchio_load
                                               "kr270_calibrated.urdf"]
     assert summary["calibrated"]["refused"] == {}
     identified = read_identified_model(out / "identified.csv")
-    if identified.weight is not None:
-        pytest.skip("with the weight the pose needs the statics: the exporter's tests cover it")
+    assert identified.weight is None
     unloaded = pd.read_csv(out / "plan.csv").assign(**dict.fromkeys(LOADS, 0.0))
     unloaded.to_csv(out.parent / "unloaded.csv", index=False)  # no load, no deflection
     rigid = PoseSet.read_csv(out.parent / "unloaded.csv", identified.robot)
@@ -135,11 +135,3 @@ def summary_test_pose_deg(out):
 
     config = tomllib.loads((out / "config.toml").read_text())
     return np.asarray(config["scenario"]["test_pose_deg"], dtype=float)
-
-
-def test_no_export_writes_no_program_and_the_report_says_so(campaigns):
-    out = campaigns("combined", "--no-export")
-    assert not (out / "program").exists() and not (out / "calibrated").exists()
-    report = (out / "report.md").read_text()
-    assert "No measuring program was written: not asked for" in report
-    assert "No calibrated model files were written." in report
