@@ -127,3 +127,28 @@ def test_too_few_trials_are_refused():
     scenario, plan, simulated = _setup("geometric", 4)
     with pytest.raises(InputError, match="at least 2 trials"):
         validate_plan(plan, scenario, simulated, LaserTracker(0.03), trials=1)
+
+
+def test_trials_that_stop_at_the_edge_of_the_statics_name_the_compliances_they_reached():
+    """A Monte-Carlo whose fits stopped where the weighed model's joint statics fail says so (the
+    elastostatic rho0 plan with gravity modelled: k6 seen 400 times too weakly), not that the plan
+    is poorly conditioned; other failures still say that."""
+    from types import SimpleNamespace
+
+    from testbed.resolution import resolve
+    from testbed.robot.robot_model import load_robot
+    from testbed.validation.monte_carlo import MonteCarloValidation
+
+    parameters = resolve("elastostatic", load_robot()).parameters
+    validation = SimpleNamespace(conditioning=10.0, model=SimpleNamespace(parameters=parameters))
+    estimate = np.zeros((3, len(parameters)))
+    estimate[1, parameters.names.index("k6")] = -7.3e-3
+    core = SimpleNamespace(converged=np.array([True, False, False]),
+                           stop_reason=np.array(["step", "statics", "iterations"]),
+                           estimate=estimate)
+    text = MonteCarloValidation._failure(validation, np.array([4, 5, 6]), core)
+    assert "did not converge in 2 of 3 trial(s) [5, 6] (stops: 1 statics, 1 iterations" in text
+    assert "trial 5's fit reached compliances" in text and "k6 = -0.0073 rad/(N*m)" in text
+    core.stop_reason = np.array(["step", "iterations", "damping"])
+    assert "too poorly conditioned for the noise" in MonteCarloValidation._failure(
+        validation, np.array([4, 5, 6]), core)

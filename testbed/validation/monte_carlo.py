@@ -167,6 +167,28 @@ class MonteCarloValidation:
                                        spawn_key=(*self.seed.spawn_key, int(index)))
         return np.random.default_rng(child)
 
+    def _failure(self, indices: np.ndarray, core) -> str:
+        """What the trials that did not converge say, by their stop reason: a fit that reached the
+        edge of the statics' region names its compliances there (the plan sees them too weakly),
+        any other says the plan is too poorly conditioned for the noise."""
+        failed = ~core.converged
+        reasons = core.stop_reason[failed]
+        counts = ", ".join(f"{(reasons == r).sum()} {r}" for r in dict.fromkeys(reasons))
+        head = (f"identification did not converge in {failed.sum()} of {len(indices)} trial(s) "
+                f"{indices[failed][:10].tolist()} (stops: {counts}; conditioning "
+                f"{self.conditioning:.3g})")
+        statics = np.flatnonzero(failed & (core.stop_reason == "statics"))
+        if statics.size:
+            specs = self.model.parameters.specs
+            reached = "; ".join(f"{spec.name} = {core.estimate[statics[0], k]:.3g} rad/(N*m)"
+                                for k, spec in enumerate(specs) if spec.kind == "compliance")
+            return (f"{head}: trial {indices[statics[0]]}'s fit reached compliances where the "
+                    f"model's joint statics no longer converge ({reached}); the plan sees some of "
+                    f"them too weakly to hold them near any joint's value: add loads or poses that "
+                    f"turn those joints, or identify fewer compliances")
+        return (f"{head}: the plan is too poorly conditioned for the noise; choose a better plan "
+                f"or more experiments")
+
     def run_trials(self, indices) -> pd.DataFrame:
         """Run the given trials in one vectorised identification; one row per trial.
 
@@ -181,12 +203,7 @@ class MonteCarloValidation:
         weights = whitening_at(self.tracker.noise, self.model.frame.beam_mm(measured))
         core = levenberg_marquardt(self.model, self.experiments, measured, self.xtol, weights=weights)
         if not np.all(core.converged):
-            failed = indices[~core.converged]
-            raise ConvergenceError(
-                f"identification did not converge in trial(s) {failed[:10].tolist()} (conditioning "
-                f"{self.conditioning:.3g}): the plan is too poorly conditioned for the noise; "
-                f"choose a better plan or more experiments"
-            )
+            raise ConvergenceError(self._failure(indices, core))
         predicted = self.model.predict_mm(core.estimate[:, None, :], self.test.q_rad,
                                           self.test.wrench)[:, 0]
         err = predicted - self.truth_test_mm
