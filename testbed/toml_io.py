@@ -52,7 +52,8 @@ def write_toml_text(table: dict, header: str = "") -> str:
     return (f"# {header}\n\n" if header else "") + tomli_w.dumps(table)
 
 
-def read_table(instance, table: dict, source: str, name: str, noun: str = "key", skip=()):
+def read_table(instance, table: dict, source: str, name: str, noun: str = "key", skip=(),
+               also=()):
     """``instance`` (a frozen dataclass) with the keys of the TOML ``table`` replaced.
 
     Nested dataclass fields read from sub-tables (``[name.field]``).
@@ -64,6 +65,8 @@ def read_table(instance, table: dict, source: str, name: str, noun: str = "key",
         name: The table's name in messages, e.g. ``plan.settings``.
         noun: What a key is called in messages ("key", "setting").
         skip: Field names the table may not set (they live in tables of their own).
+        also: Keys the caller reads before this table does (``[tracker] transform``), named
+            among the valid ones when a key is unknown.
 
     Raises:
         InputError: an unknown key (the message lists the valid ones), a value of the wrong type,
@@ -77,7 +80,7 @@ def read_table(instance, table: dict, source: str, name: str, noun: str = "key",
     for key, value in table.items():
         if key not in fields:
             raise InputError(f"{source}: unknown {noun} '{key}' in [{name}]; valid {noun}s are "
-                             f"{', '.join(fields)}")
+                             f"{', '.join([*fields, *also])}")
         f = fields[key]
         hint = hints[f.name]
         if dataclasses.is_dataclass(hint):

@@ -162,6 +162,13 @@ def test_a_transform_and_a_position_or_rotation_are_refused_together(tmp_path, k
         tracker_of(tmp_path, rows(GOOD), f"transform = 'placement.txt'\n{key}\n")
 
 
+def test_an_unknown_tracker_key_is_refused_listing_transform_among_the_valid_ones(tmp_path):
+    path = write_config(tmp_path, "", "transfrom = 'placement.txt'\n")
+    with pytest.raises(InputError, match=r"unknown key 'transfrom' in \[tracker\]; valid keys are "
+                                         r"frame, .*, elevation_range_deg, transform$"):
+        load_config(path)
+
+
 def test_a_missing_transform_file_is_refused_with_where_it_was_looked_for(tmp_path):
     path = write_config(tmp_path, "", "transform = 'nowhere.txt'\n")
     with pytest.raises(InputError, match=rf"{tmp_path / 'nowhere.txt'} does not exist; give the "

@@ -225,7 +225,9 @@ def merge(config: CampaignConfig, data: dict, source: str = "configuration",
         if name in data:
             over = getattr(scenario, name)  # a scenario without a cell gets an empty one
             given = tracker_table(data[name], source, folder) if name == "tracker" else data[name]
-            table = read_table(CellSpec() if over is None else over, given, source, name)
+            also = ("transform",) if name == "tracker" else ()  # read by tracker_table first
+            table = read_table(CellSpec() if over is None else over, given, source, name,
+                               also=also)
             if name == "cell" and table.mjcf and not Path(table.mjcf).is_absolute():
                 table = dataclasses.replace(table, mjcf=str(((folder or Path.cwd()) / table.mjcf)
                                                             .resolve()))
