@@ -195,3 +195,23 @@ def test_a_robot_without_a_scene_is_drawn_on_a_floor_of_its_own(tmp_path):
         return
     with SnapshotRenderer(W, H, robot) as r:
         assert r.render(robot.test_q_rad, geomgroups=(0,)).std() > 5  # the checker floor shows
+
+
+def test_a_snapshot_labels_its_pose_in_the_controllers_angles(tmp_path, monkeypatch):
+    """The FANUC's J3 is measured from the horizontal on its controller (q3_model = q3 + q2): the
+    label shows the angles of the plan's columns, the ones the operator reads on the pendant."""
+    if render_backend.offscreen_backend() is None:
+        pytest.skip("no offscreen OpenGL back-end (EGL or OSMesa) works on this machine")
+    import testbed.rendering.snapshots as snapshots_module
+
+    robot = load_robot(ASSET_ARMS["fanuc"])
+    q_model = robot.keyframes["home"][None] + np.deg2rad([[10.0, 20.0, 15.0, 0.0, 30.0, 0.0]])
+    shown = []
+    original = snapshots_module.label
+    monkeypatch.setattr(snapshots_module, "label",
+                        lambda rgb, title, q_table, *rest: (shown.append(q_table),
+                                                            original(rgb, title, q_table, *rest)))
+    render_experiments(PoseSet.unloaded(q_model), tmp_path, width=W, height=H, robot=robot)
+    controller_deg = np.rad2deg(robot.to_controller(q_model[0]))
+    np.testing.assert_allclose(shown[0], controller_deg, atol=1e-9)
+    assert abs(controller_deg[2] - np.rad2deg(q_model[0, 2])) > 1  # the two differ at this pose

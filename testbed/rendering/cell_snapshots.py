@@ -228,7 +228,8 @@ def render_cell_experiments(experiments: PoseSet, out_dir: Path, cell: CellModel
         for i, (q, force, moment) in enumerate(zip(experiments.q_rad, experiments.wrench.force_N,
                                                    experiments.wrench.moment_Nm, strict=True)):
             rgb = renderer.overview(q, check, i, force, marker)
-            label(rgb, f"pose {i + 1}", robot.to_table_units(q), force, moment, unit, shown_width_px)
+            label(rgb, f"pose {i + 1}", robot.to_table_units(robot.to_controller(q)), force, moment,
+                  unit, shown_width_px)
             verdict_band(rgb, verdict_parts(check, i), shown_width_px)
             overviews.append(Path(out_dir) / f"pose_{i + 1:0{digits}d}.png")
             write_png(overviews[-1], rgb)

@@ -48,7 +48,8 @@ def contact_sheet(paths: list[Path], out_path: str | Path, columns: int = 4) -> 
 
 def label(rgb: np.ndarray, title: str, q_table, force_N, moment_Nm, unit: str = "deg",
           shown_width_px: float | None = None) -> None:
-    """Write the pose number, joint values (in the tables' ``unit``: [deg], [mm] for slides) and
+    """Write the pose number, joint values (the controller's, as the plan's columns give them, in
+    the tables' ``unit``: [deg], [mm] for slides) and
     load [N, N*m] on the image, in place, legible where it is shown ``shown_width_px`` wide
     (default: its own width)."""
     q_text = ", ".join(f"{v:.0f}" for v in q_table)

@@ -43,8 +43,9 @@ def marker_legend(robot: RobotModel, in_cell: bool, test_marker: bool = True) ->
     """
     sizes = Sizes.of(robot)
     per_kN_mm = sizes.arrow_m_per_N * 1e6  # [m/N] -> [mm per 1000 N]
-    rows = [("band at the top", "the pose's number, its joint values q [deg] ([mm] for a slide) "
-             "and the load on the SMR: force F [N], moment M [N*m], or 'no load'")]
+    rows = [("band at the top", "the pose's number, its joint values q [deg] ([mm] for a slide) as "
+             "the controller shows them (the plan's columns), and the load on the SMR: force F "
+             "[N], moment M [N*m], or 'no load'")]
     if test_marker:
         rows.append((f"{colour_name(snapshots.MARKER_RGBA)} sphere",
                      "where the SMR is at the test pose, the point whose accuracy ρ0 predicts "

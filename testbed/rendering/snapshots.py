@@ -237,7 +237,7 @@ def render_experiments(experiments: PoseSet, out_dir: str | Path,
         for i, (q, force, moment) in enumerate(zip(experiments.q_rad, experiments.wrench.force_N,
                                                    experiments.wrench.moment_Nm, strict=True)):
             rgb = renderer.render(q, force, marker)
-            label(rgb, f"pose {i + 1}", robot.to_table_units(q), force, moment,
+            label(rgb, f"pose {i + 1}", robot.to_table_units(robot.to_controller(q)), force, moment,
                   "deg, mm" if robot.prismatic.any() else "deg", shown_width_px)
             path = out_dir / f"pose_{i + 1:0{digits}d}.png"
             write_png(path, rgb)
