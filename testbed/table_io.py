@@ -39,7 +39,7 @@ def read_csv(path, **kwargs) -> pd.DataFrame:
 
 
 def read_table(path: str | Path, what: str, columns: Sequence[str],
-               allow_extra: bool = False) -> pd.DataFrame:
+               allow_extra: bool = False, fix: str = _ALLOW_EXTRA_HINT) -> pd.DataFrame:
     """A user's CSV table (a plan, measurements), checked line by line, exact floats.
 
     The cells are read as pandas reads them, except that nothing is turned into NaN on the way
@@ -50,6 +50,7 @@ def read_table(path: str | Path, what: str, columns: Sequence[str],
         what: What the table is, for the messages (``"plan"``, ``"measurement"``).
         columns: Every column name the table may have (required and optional).
         allow_extra: Let columns outside ``columns`` through (they are read, not checked).
+        fix: What to do about an unknown column, for its message (by default: let them through).
 
     Raises:
         InputError: naming the file and what is wrong with it (see the module).
@@ -66,12 +67,12 @@ def read_table(path: str | Path, what: str, columns: Sequence[str],
                          f"UTF-8 CSV file") from None
     lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1) if line.strip()]
     if not lines:
-        raise InputError(f"{path} is empty; a {what} table needs a header line with the columns "
-                         f"{', '.join(columns)} and one row per experiment")
+        raise InputError(f"{path} is empty; {_article(what)} {what} table needs a header line "
+                         f"with the columns {', '.join(columns)} and one row per experiment")
     _check_no_comments(lines, path)
     header = next(csv.reader([lines[0][1]]))
     _check_separator(header, path, columns)
-    check_columns(header, columns, str(path), what, allow_extra)
+    check_columns(header, columns, str(path), what, allow_extra, fix)
     _check_row_lengths(lines, len(header), path)
     try:
         return read_csv(path, na_filter=False)
@@ -80,7 +81,7 @@ def read_table(path: str | Path, what: str, columns: Sequence[str],
 
 
 def check_columns(names: Iterable, columns: Sequence[str], source: str, what: str,
-                  allow_extra: bool = False) -> None:
+                  allow_extra: bool = False, fix: str = _ALLOW_EXTRA_HINT) -> None:
     """Refuse duplicated column names, misspellings of known ones and (unless allowed) others.
 
     A name that differs from a known one only in capitals or surrounding spaces (``Fz_N``,
@@ -112,8 +113,8 @@ def check_columns(names: Iterable, columns: Sequence[str], source: str, what: st
         described = ", ".join(_describe_unknown(names.index(name), name, columns)
                               for name in unknown)
         raise InputError(
-            f"{source}: unknown column(s) {described}; a {what} table has the columns "
-            f"{', '.join(columns)}; {_ALLOW_EXTRA_HINT}"
+            f"{source}: unknown column(s) {described}; {_article(what)} {what} table has the "
+            f"columns {', '.join(columns)}; {fix}"
         )
 
 
@@ -206,3 +207,9 @@ def _describe_unknown(position: int, name: str, columns: Sequence[str]) -> str:
         return (f"{name!r} (column {position + 1} has no name: the index pandas' to_csv writes "
                 f"without index=False, or a trailing comma)")
     return repr(name) + did_you_mean(name, columns)
+
+
+def _article(noun: str) -> str:
+    """``a`` or ``an`` before ``noun`` (by its first letter: "an identified-model table")."""
+    return "an" if noun[:1].lower() in "aeiou" else "a"
+

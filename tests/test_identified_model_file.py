@@ -129,3 +129,15 @@ def test_a_bare_parameter_table_is_named_as_such(tmp_path):
 def test_the_committed_campaigns_identified_model_reads(robot):
     model = read_identified_model(EXAMPLE / "identified.csv")
     assert model.scenario == "geometric" and len(model.parameters) == 9
+
+
+def test_a_table_that_is_not_an_identified_model_is_refused_saying_which_file_to_give(tmp_path):
+    """A measurement file given as --identified gets the fix that applies to it (the file identify
+    wrote), not a flag to let its columns through that no command reading it has."""
+    path = tmp_path / "measured.csv"
+    path.write_text("x_mm,y_mm,z_mm\n1,2,3\n")
+    with pytest.raises(InputError, match=r"unknown column\(s\) 'x_mm', 'y_mm', 'z_mm'; an identified"
+                                         r"-model table has the columns kind, name, value, std, "
+                                         r"unit, combination; it is not a file python -m testbed "
+                                         r"identify wrote"):
+        read_identified_model(path)

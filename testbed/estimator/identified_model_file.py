@@ -204,7 +204,9 @@ def read_identified_model(path: str | Path) -> IdentifiedModel:
     """
     path = Path(path)
     _refuse_other_tables(path)
-    table = read_table(path, "identified-model", _COLUMNS)
+    table = read_table(path, "identified-model", _COLUMNS,
+                       fix="it is not a file python -m testbed identify wrote: pass the "
+                           "identified.csv that identify (or a campaign) wrote")
     missing = [c for c in _COLUMNS if c not in table.columns]
     if missing or tuple(table.columns) != _COLUMNS:
         raise InputError(f"{path}: the columns are {', '.join(map(str, table.columns))}; an "
