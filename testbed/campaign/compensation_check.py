@@ -31,16 +31,14 @@ _MARGIN_DEG = 10.0  # inside the joint limits, so that a compensated command is 
 _PROBABILITY = 0.99
 
 
-def check_compensation(identified_path: Path, validation, simulated, tracker,
+def check_compensation(model, validation, simulated, tracker,
                        stream: np.random.SeedSequence, out: Path) -> dict:
-    """Drive the truth at nominal and compensated commands; write the test pose's commands to
-    ``out``; return what the record keeps (distances in [mm])."""
+    """Drive the truth at nominal and compensated commands of the identified ``model``; write the
+    test pose's commands to ``out``; return what the record keeps (distances in [mm])."""
     from testbed.estimator.compensation import JointModel, compensate, landing_prediction
-    from testbed.estimator.identified_model_file import read_identified_model
     from testbed.pose_set import PoseSet
     from testbed.robot.wrench import Wrench
 
-    model = read_identified_model(identified_path)
     robot = model.robot
     joints = JointModel(model, model.frame_name)
     rng = np.random.default_rng(stream)

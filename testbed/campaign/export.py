@@ -65,8 +65,8 @@ def write_program(plan, scenario, folder: Path) -> dict:
     }}
 
 
-def write_calibrated(identified: Path, folder: Path) -> dict:
-    """Write the calibrated model of ``identified`` into ``folder``: ``<robot>_calibrated.xml``
+def write_calibrated(model, folder: Path) -> dict:
+    """Write the identified model ``model`` (an IdentifiedModel) into ``folder``: ``<robot>_calibrated.xml``
     with its scene, and ``<robot>_calibrated.urdf``; returns what the record keeps.
 
     Returns:
@@ -74,9 +74,6 @@ def write_calibrated(identified: Path, folder: Path) -> dict:
         notes saying which identified compliances the files hold rigid.
     """
     from testbed.calibrated_model import calibrated_robot, write_mjcf, write_urdf
-    from testbed.estimator.identified_model_file import read_identified_model
-
-    model = read_identified_model(identified)
     robot = calibrated_robot(model)
     stem = f"{model.robot.mjcf_path.stem}_calibrated"
     folder.mkdir(exist_ok=True)

@@ -260,12 +260,15 @@ class Campaign:
         details = write_program(self._experiments(), self.scenario, self.folder.program)
         if "refused" in details["program"]:
             self._note(f"no measuring program: {details['program']['refused']}")
-        details |= write_calibrated(self.folder.identified, self.folder.calibrated)
+        from testbed.estimator.identified_model_file import read_identified_model
+
+        identified = read_identified_model(self.folder.identified)  # for both, read once
+        details |= write_calibrated(identified, self.folder.calibrated)
         for kind, why in details["calibrated"]["refused"].items():
             self._note(f"no calibrated {kind} model: {why}")
         from testbed.campaign.compensation_check import check_compensation
 
-        details |= check_compensation(self.folder.identified, self._validation, self._simulated,
+        details |= check_compensation(identified, self._validation, self._simulated,
                                       self.tracker, self.seeds.compensation,
                                       self.folder.calibrated / "compensated_test_pose.csv")
         return details
