@@ -36,12 +36,13 @@ def write_program(plan, scenario, folder: Path) -> dict:
     """
     from testbed.program import ProgramSettings, plan_tour
     from testbed.program.krl import write_krl
+    from testbed.program.measuring_tour import tour_cell
     from testbed.program.neutral_csv import write_program_csv
 
     robot = scenario.robot
     settings = ProgramSettings()
     try:
-        tour = plan_tour(plan, _tour_cell(scenario), settings, beam=scenario.cell is not None)
+        tour = plan_tour(plan, tour_cell(scenario), settings, beam=scenario.cell is not None)
     except (InputError, ModelFileError) as exc:
         return {"program": {"refused": str(exc)}}
     folder.mkdir(exist_ok=True)
@@ -91,13 +92,3 @@ def write_calibrated(model, folder: Path) -> dict:
     return {"calibrated": {"files": [path.name for path in written], "refused": refused,
                            "notes": list(robot.held_rigid)}}
 
-
-def _tour_cell(scenario):
-    """The cell the moves are checked in: the scenario's, or the robot alone on its floor."""
-    from testbed.cell import CellModel
-    from testbed.scenario.cell_spec import CellSpec
-
-    if scenario.cell is not None:
-        return CellModel.of(scenario.robot, scenario)
-    robot_only = CellSpec(tracker_head_radius_mm=0.0, tripod_radius_mm=0.0)
-    return CellModel.cached(scenario.robot, robot_only, scenario.tracker)

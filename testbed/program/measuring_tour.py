@@ -112,6 +112,18 @@ class MeasuringTour:
                 f"by the operator, not timed")
 
 
+def tour_cell(scenario) -> CellModel:
+    """The cell a scenario's tour is checked in: its work cell, or without one the robot alone on
+    its floor (no tracker head or tripod), whose collisions (the links, the floor) any cell has;
+    a tour there keeps no beam (``plan_tour(..., beam=False)``)."""
+    from testbed.scenario.cell_spec import CellSpec
+
+    if scenario.cell is not None:
+        return CellModel.of(scenario.robot, scenario)
+    robot_only = CellSpec(tracker_head_radius_mm=0.0, tripod_radius_mm=0.0)
+    return CellModel.cached(scenario.robot, robot_only, scenario.tracker)
+
+
 def plan_tour(plan: PoseSet, cell: CellModel, settings: ProgramSettings | None = None,
               beam: bool = True) -> MeasuringTour:
     """The measuring tour of a plan in a cell.
