@@ -384,3 +384,24 @@ def test_keeping_the_beam_during_moves_refuses_a_move_that_loses_it(kr270, cell)
         assert not all((s.in_sight & s.accepted).all() for s in sight)  # it does lose the beam
         with pytest.raises(InputError, match="C[67] "):
             planner.transition(a, b, "row 12 to row 9", beam=True)
+
+
+def test_a_plan_without_a_cell_is_toured_against_the_floor_and_the_robot_itself(tmp_path, capsys):
+    """A scenario without a cell (the committed geometric example's plan) gets the campaign's
+    robot-alone cell: the tour is written, every pose and move keeps the links and the floor clear;
+    asking it to keep a beam there is refused with the fix."""
+    plan = ASSETS_DIR.parent / "results" / "example-geometric" / "plan.csv"
+    status = run_testbed(["export-program", "--plan", str(plan), "--format", "csv", "--scenario",
+                          "geometric", "--out", str(tmp_path / "program")])
+    assert status == 0, capsys.readouterr().err
+    rows = pd.read_csv(tmp_path / "program" / "calib_tour.csv")
+    poses = rows[rows["kind"] == "pose"]
+    assert sorted(poses["plan_row"]) == list(range(1, len(pd.read_csv(plan)) + 1))
+    text = pd.read_csv(tmp_path / "program" / "calib_tour.csv", dtype=str)
+    decimals = text[[f"q{j}_deg" for j in range(1, 7)]].stack().str.partition(".")[2].str.len()
+    assert decimals.max() <= 3  # the controller's 0.001 deg, not a radian round trip's digits
+    status = run_testbed(["export-program", "--plan", str(plan), "--format", "csv", "--scenario",
+                          "geometric", "--keep-beam", "--out", str(tmp_path / "again")])
+    err = capsys.readouterr().err
+    assert status == 2 and "--keep-beam" in err and "--scenario cell" in err
+    assert not (tmp_path / "again").exists()

@@ -17,9 +17,11 @@ and adds via points where a straight move is not free (``testbed/program/``), th
   and controller language KRL (the KR 270) takes it; the others get the CSV.
 
 The cell is the scenario's (``--scenario``, default ``cell``) or a campaign configuration's
-(``--config``). Prints the tour's order, its time and the files. Exit status 0, or 2 for a
-refusal: a format the robot cannot take, a pose the cell forbids, a move no via point frees (see
-:mod:`testbed.cli.common`).
+(``--config``); a scenario without one (``geometric``, ``combined``, ...) checks the tour against
+the robot alone on its floor, its links and the floor, with no beam to keep
+(:func:`testbed.program.measuring_tour.tour_cell`, as a campaign's export does). Prints the
+tour's order, its time and the files. Exit status 0, or 2 for a refusal: a format the robot
+cannot take, a pose the cell forbids, a move no via point frees (see :mod:`testbed.cli.common`).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from pathlib import Path
 from testbed.cli.common import reports_errors
 from testbed.cli.options import add_robot, add_scenario, add_table, scenario_on_robot
 from testbed.cli.outputs import check_outputs
+from testbed.errors import InputError
 
 _DEFAULT_SCENARIO = "cell"  # the tour is checked in a work cell
 
@@ -70,10 +73,10 @@ def build_parser() -> argparse.ArgumentParser:
 @reports_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from testbed.cell import CellModel
     from testbed.pose_set import PoseSet
     from testbed.program import ProgramSettings, plan_tour
     from testbed.program.krl import check_program_name, require_krl, write_krl
+    from testbed.program.measuring_tour import tour_cell
     from testbed.program.neutral_csv import write_program_csv
     from testbed.program.travel_time import axis_speeds_rad_s
 
@@ -82,6 +85,10 @@ def main(argv: list[str] | None = None) -> int:
                                args.reading_input)
     scenario = scenario_on_robot(args)
     robot = scenario.robot
+    if args.keep_beam and scenario.cell is None:
+        raise InputError(f"--keep-beam: scenario '{scenario.name}' has no tracker in a "
+                         f"work cell whose beam the moves could keep; drop --keep-beam, or give "
+                         f"a scenario with a [cell] (--scenario cell)")
     name = check_program_name(args.name)
     if args.format == "krl":
         require_krl(robot)
@@ -91,9 +98,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.format == "krl":
         outputs |= {"--out (.src)": args.out / f"{stem}.src", "--out (.dat)": args.out / f"{stem}.dat"}
     check_outputs(outputs, {"--plan": args.plan})
-    cell = CellModel.of(robot, scenario)
+    cell = tour_cell(scenario)
     plan = PoseSet.read_csv(args.plan, robot, allow_extra=args.allow_extra_columns)
-    tour = plan_tour(plan, cell, settings)
+    tour = plan_tour(plan, cell, settings, beam=scenario.cell is not None)
     written = [write_program_csv(tour, robot, outputs["--out (CSV)"])]
     if args.format == "krl":
         written += write_krl(tour, robot, args.out, name, str(args.plan))
