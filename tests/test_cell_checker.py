@@ -48,6 +48,18 @@ def check(cell, *poses_deg):
         return checker.check(np.deg2rad(np.array(poses_deg, dtype=float)))
 
 
+@pytest.fixture(scope="module")
+def seen_poses(robot, chain):
+    """Random poses where C7 holds (the SMR faces the head), as the planners' sampler gives the
+    checks: by the estimator's chain, from 10,000 random configurations (about 400)."""
+    q = robot.random_configurations(np.random.default_rng(6), 10_000)
+    pose = chain.forward(q)
+    to_head = SCENARIO.tracker.head_mm - pose.point("smr")
+    cosine = np.einsum("ij,ij->i", to_head, pose.tool_rotation @ np.asarray(SCENARIO.tracker.smr_axis))
+    cosine /= np.linalg.norm(to_head, axis=1)
+    return q[cosine > np.cos(np.deg2rad(SCENARIO.tracker.acceptance_half_angle_deg - 0.5))]
+
+
 def test_verdicts_and_margins_are_mj_forwards_contact_list(cell, random_poses, batch):
     c5, c6, smr, axis = forward_contacts(cell, random_poses, SCENARIO.cell.clearance_mm)
     np.testing.assert_array_equal(batch.collision_free, c5 >= 0)
@@ -92,6 +104,37 @@ def test_threads_give_the_verdicts_and_margins_of_one(cell, random_poses, batch)
     for name in ("collision_margin_mm", "collision_pair", "sight_margin_mm", "sight_blocker",
                  "incidence_deg", "elevation_deg"):
         np.testing.assert_array_equal(getattr(threaded, name), getattr(batch, name), err_msg=name)
+
+
+def test_the_verdicts_alone_are_mj_forwards_where_the_smr_faces_the_tracker(cell, seen_poses):
+    """:meth:`CellChecker.feasible`, its margins at the thresholds, against the reference's full
+    contact list: the same verdict at every pose, in one thread and in three."""
+    c5, c6, _, _ = forward_contacts(cell, seen_poses, SCENARIO.cell.clearance_mm)
+    expected = (c5 >= 0) & (c6 >= 0)
+    assert len(seen_poses) > 300 and 0.2 < expected.mean() < 0.9  # both verdicts occur
+    with CellChecker(cell) as checker:
+        np.testing.assert_array_equal(checker.feasible(seen_poses), expected)
+    with CellChecker(cell, threads=3) as checker:
+        np.testing.assert_array_equal(checker.feasible(seen_poses), expected)
+
+
+def test_the_verdicts_alone_are_the_checks_at_random_poses_and_constructed_ones(cell, random_poses,
+                                                                                batch):
+    with CellChecker(cell) as checker:
+        np.testing.assert_array_equal(checker.feasible(random_poses), batch.feasible)
+        constructed = np.deg2rad([SEEN_DEG, TURNED_AWAY_DEG, FOREARM_IN_TABLE_DEG,
+                                  ARM_IN_THE_BEAM_DEG])
+        np.testing.assert_array_equal(checker.feasible(constructed), [True, False, False, False])
+        assert checker.feasible(np.empty((0, 6))).shape == (0,)
+
+
+def test_the_verdicts_alone_hold_with_a_clearance_wider_than_the_beam(robot, seen_poses):
+    """A C5 clearance beyond twice the beam's radius: the beam's margin (minus half the clearance)
+    is larger than its radius, and its pairs are still reported from touching."""
+    wide = dataclasses.replace(SCENARIO.cell, clearance_mm=60.0, beam_clearance_mm=4.0)
+    with CellChecker(CellModel.build(robot, wide, SCENARIO.tracker)) as checker:
+        np.testing.assert_array_equal(checker.feasible(seen_poses),
+                                      checker.check(seen_poses).feasible)
 
 
 def test_incidence_is_the_angle_the_estimators_chain_gives(cell, chain, random_poses, batch):
@@ -164,8 +207,10 @@ def test_a_tracker_elevation_range_is_a_c7_limit(robot, chain):
 
 @pytest.mark.parametrize("poses", [np.zeros((3, 5)), np.full((2, 6), np.nan), np.zeros(6)])
 def test_poses_of_the_wrong_shape_or_not_finite_are_refused(cell, poses):
-    with CellChecker(cell) as checker, pytest.raises(InputError, match=r"shape \(N, 6\)"):
-        checker.check(poses)
+    with CellChecker(cell) as checker:
+        for method in (checker.check, checker.feasible):
+            with pytest.raises(InputError, match=r"shape \(N, 6\)"):
+                method(poses)
 
 
 def test_a_scenario_without_a_cell_is_refused_naming_it(robot):

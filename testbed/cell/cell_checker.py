@@ -21,6 +21,14 @@ placement is then computed for the whole batch at once, and the second places th
 geom's pose and size written directly) before the collision pass. Each thread has its own copy of
 the model (the beam's size changes per pose) and of the data; MuJoCo releases the GIL in its
 calls, so threads overlap there.
+
+:meth:`CellChecker.feasible` gives the verdicts alone, as the planners' sampler asks for them, at
+a fraction of the cost: C7 first, from the first pass (a pose it refuses never reaches the
+collision pass), then the collision pass on a copy of the model whose margins are the
+constraints' thresholds themselves (every geom half of ``clearance_mm``, the beam minus that, so
+that a pair of C5 is reported nearer than ``clearance_mm`` and one of the beam's when it
+touches), where a pose holds exactly when MuJoCo reports no contact: no contact is read, and
+GJK stops at the threshold instead of measuring to the report range.
 """
 
 from __future__ import annotations
@@ -32,7 +40,7 @@ import mujoco
 import numpy as np
 
 from testbed.cell.cell_check import CellCheck
-from testbed.cell.cell_model import MM_PER_M, REPORT_RANGE_MM, CellModel
+from testbed.cell.cell_model import MM_PER_M, REPORT_RANGE_MM, CellModel, set_check_options
 from testbed.errors import InputError
 
 _MIN_POSES_PER_THREAD = 256  # below this a batch is checked in the calling thread
@@ -72,56 +80,68 @@ class CellChecker:
         Raises:
             InputError: ``q_rad`` is not (N, n) finite numbers.
         """
+        q = self._poses(q_rad)
+        chunks = self._chunks(q)
+        parts = self._map(_Worker.run, chunks)
+        return _verdicts(self.cell, parts, np.cumsum([0] + [len(c) for c in chunks]), len(q))
+
+    def feasible(self, q_rad) -> np.ndarray:
+        """Whether C5, C6 and C7 all hold at each configuration, shape (N,): ``check(q_rad).feasible``
+        without the margins, at a fraction of the cost (see the module).
+
+        Args:
+            q_rad: Joint configurations, shape (N, n), in [rad] ([m] for a slide).
+
+        Raises:
+            InputError: ``q_rad`` is not (N, n) finite numbers.
+        """
+        q = self._poses(q_rad)
+        return np.concatenate(self._map(_Worker.feasible, self._chunks(q)))
+
+    def _poses(self, q_rad) -> np.ndarray:
         q = np.asarray(q_rad, dtype=float)
         n = self.cell.robot.n_joints
         if q.ndim != 2 or q.shape[1] != n or not np.all(np.isfinite(q)):
             raise InputError(f"the poses to check must be finite joint values of shape (N, {n}), "
                              f"got shape {q.shape}")
-        chunks = np.array_split(q, len(self._workers)) if (
-            self._pool is not None and len(q) >= _MIN_POSES_PER_THREAD * len(self._workers)) else [q]
+        return q
+
+    def _chunks(self, q: np.ndarray) -> list[np.ndarray]:
+        if self._pool is not None and len(q) >= _MIN_POSES_PER_THREAD * len(self._workers):
+            return np.array_split(q, len(self._workers))
+        return [q]
+
+    def _map(self, method, chunks: list[np.ndarray]) -> list:
         if len(chunks) == 1:
-            parts = [self._workers[0].run(q)]
-        else:
-            parts = list(self._pool.map(_Worker.run, self._workers, chunks))
-        return _verdicts(self.cell, parts, np.cumsum([0] + [len(c) for c in chunks]), len(q))
+            return [method(self._workers[0], chunks[0])]
+        return list(self._pool.map(method, self._workers, chunks))
 
 
 class _Worker:
-    """One thread's copy of the cell's model and data, with views of what changes per pose."""
+    """One thread's copies of the cell's model and data: the checks' (margins to the report range)
+    and the verdicts' (margins at the thresholds, see the module)."""
 
     def __init__(self, cell: CellModel) -> None:
         self.cell = cell
         self.model = copy.copy(cell.model)  # its own: the beam's size changes per pose
         self.data = mujoco.MjData(self.model)
-        beam = cell.beam_geom
-        self.beam_size = self.model.geom_size[beam]
-        self.beam_rbound = self.model.geom_rbound[beam : beam + 1]
-        self.beam_aabb = self.model.geom_aabb[beam]
-        self.beam_pos = self.data.geom_xpos[beam]
-        self.beam_mat = self.data.geom_xmat[beam]
+        self.verdict_model = copy.copy(cell.model)
+        clearance_m = cell.cell.clearance_mm / MM_PER_M
+        set_check_options(self.verdict_model, clearance_m)
+        # a pair's margin is the sum of its geoms': the beam's pairs are reported from touching
+        self.verdict_model.geom_margin[cell.beam_geom] = -clearance_m / 2
+        self.verdict_data = mujoco.MjData(self.verdict_model)
+        # the beam's bounding sphere plus its margin may not be negative (MuJoCo's broadphase)
+        self.least_rbound_m = clearance_m / 2
 
     def run(self, q: np.ndarray):
         """Both passes over ``q``: the SMR frames, then the contacts (pose, geoms, distance)."""
         m, d = self.model, self.data
-        qpos = d.qpos[: q.shape[1]]  # the robot's joints come first, in chain order
-        smr_pos, smr_mat = d.site_xpos[self.cell.smr_site], d.site_xmat[self.cell.smr_site]
-        smr = np.empty((len(q), 3))
-        axis = np.empty((len(q), 3))
-        for i, qi in enumerate(q):
-            qpos[:] = qi
-            mujoco.mj_kinematics(m, d)
-            smr[i] = smr_pos
-            axis[i] = smr_mat[2::3]  # the site's z axis: the third column of its rotation
-        centre, rotation, half = _beam_placement(self.cell, smr)
-        radius = self.beam_size[0]
+        smr, axis = _smr_frames(self.cell, m, d, q)
+        beam = _Beam(self.cell, m, d, smr)
         poses, pairs, dists = [], [], []
         for i, qi in enumerate(q):
-            qpos[:] = qi
-            mujoco.mj_kinematics(m, d)
-            self.beam_size[1] = half[i]
-            self.beam_rbound[0] = self.beam_aabb[5] = half[i] + radius
-            self.beam_pos[:] = centre[i]
-            self.beam_mat[:] = rotation[i]
+            beam.place(i, qi)
             mujoco.mj_collision(m, d)
             if d.ncon:
                 contact = d.contact
@@ -130,6 +150,58 @@ class _Worker:
                 poses.append(np.full(d.ncon, i))
         return smr, axis, _joined(poses, (0,)).astype(int), _joined(pairs, (0, 2)).astype(int), \
             _joined(dists, (0,))
+
+    def feasible(self, q: np.ndarray) -> np.ndarray:
+        """C5-C7 hold, shape (N,): C7 from the first pass, then no contact in the second."""
+        m, d = self.verdict_model, self.verdict_data
+        smr, axis = _smr_frames(self.cell, m, d, q)
+        _, _, acceptance_margin, elevation_margin = _acceptance(self.cell, smr, axis)
+        ok = (acceptance_margin >= 0) & (elevation_margin >= 0)
+        accepted = np.flatnonzero(ok)
+        beam = _Beam(self.cell, m, d, smr[accepted], self.least_rbound_m)
+        for k, i in enumerate(accepted):
+            beam.place(k, q[i])
+            mujoco.mj_collision(m, d)
+            ok[i] = d.ncon == 0
+        return ok
+
+
+def _smr_frames(cell: CellModel, m: mujoco.MjModel, d: mujoco.MjData, q: np.ndarray):
+    """The first pass: the SMR's centre (N, 3) [m] and opening axis (N, 3) at each pose."""
+    qpos = d.qpos[: q.shape[1]]  # the robot's joints come first, in chain order
+    smr_pos, smr_mat = d.site_xpos[cell.smr_site], d.site_xmat[cell.smr_site]
+    smr = np.empty((len(q), 3))
+    axis = np.empty((len(q), 3))
+    for i, qi in enumerate(q):
+        qpos[:] = qi
+        mujoco.mj_kinematics(m, d)
+        smr[i] = smr_pos
+        axis[i] = smr_mat[2::3]  # the site's z axis: the third column of its rotation
+    return smr, axis
+
+
+class _Beam:
+    """The second pass's placing of a pose: the robot by its kinematics, the beam's geom (pose,
+    size, bounds) written directly, from its placement computed for the batch at once."""
+
+    def __init__(self, cell: CellModel, m: mujoco.MjModel, d: mujoco.MjData, smr_m: np.ndarray,
+                 least_rbound_m: float = 0.0) -> None:
+        self.m, self.d = m, d
+        self.qpos = d.qpos[: cell.robot.n_joints]
+        geom = cell.beam_geom
+        self.size, self.rbound = m.geom_size[geom], m.geom_rbound[geom : geom + 1]
+        self.aabb, self.pos, self.mat = m.geom_aabb[geom], d.geom_xpos[geom], d.geom_xmat[geom]
+        self.centre, self.rotation, self.half = _beam_placement(cell, smr_m)
+        self.extent = self.half + self.size[0]
+        self.bound = np.maximum(self.extent, least_rbound_m)
+
+    def place(self, i: int, qi: np.ndarray) -> None:
+        self.qpos[:] = qi
+        mujoco.mj_kinematics(self.m, self.d)
+        self.size[1] = self.half[i]
+        self.rbound[0], self.aabb[5] = self.bound[i], self.extent[i]
+        self.pos[:] = self.centre[i]
+        self.mat[:] = self.rotation[i]
 
 
 def _joined(parts: list, shape: tuple) -> np.ndarray:
@@ -162,6 +234,17 @@ def _verdicts(cell: CellModel, parts, offsets: np.ndarray, n: int) -> CellCheck:
     c5, c5_pair = _least(pose[~beam], dist_mm[~beam] - cell.cell.clearance_mm, pairs[~beam], n)
     others = np.where(pairs[beam, 0] == cell.beam_geom, pairs[beam, 1], pairs[beam, 0])
     c6, c6_geom = _least(pose[beam], dist_mm[beam], others[:, None], n)
+    incidence, elevation, acceptance_margin, elevation_margin = _acceptance(cell, smr, axis)
+    tracker = cell.tracker
+    return CellCheck(c5, c5_pair, c6, c6_geom[:, 0], incidence, acceptance_margin, elevation,
+                     elevation_margin, cell.labels, cell.cell.clearance_mm,
+                     cell.cell.beam_clearance_mm, tracker.acceptance_half_angle_deg,
+                     tracker.elevation_range_deg)
+
+
+def _acceptance(cell: CellModel, smr: np.ndarray, axis: np.ndarray):
+    """C7 at the SMR's centres (N, 3) [m] and opening axes (N, 3): the incidence, the elevation
+    and their margins, each (N,) in [deg] (the elevation's inf where the tracker has no range)."""
     to_head = cell.head_m - smr
     to_head /= np.linalg.norm(to_head, axis=1)[:, None]
     incidence = np.rad2deg(np.arccos(np.clip(np.einsum("ij,ij->i", to_head, axis), -1.0, 1.0)))
@@ -169,14 +252,11 @@ def _verdicts(cell: CellModel, parts, offsets: np.ndarray, n: int) -> CellCheck:
     up = -to_head @ tracker.rotation[:, 2]  # the beam (head to SMR) on the tracker's z axis
     elevation = np.rad2deg(np.arcsin(np.clip(up, -1.0, 1.0)))
     if tracker.elevation_range_deg is None:
-        elevation_margin = np.full(n, np.inf)
+        elevation_margin = np.full(len(smr), np.inf)
     else:
         low, high = tracker.elevation_range_deg
         elevation_margin = np.minimum(elevation - low, high - elevation)
-    return CellCheck(c5, c5_pair, c6, c6_geom[:, 0], incidence,
-                     tracker.acceptance_half_angle_deg - incidence, elevation, elevation_margin,
-                     cell.labels, cell.cell.clearance_mm, cell.cell.beam_clearance_mm,
-                     tracker.acceptance_half_angle_deg, tracker.elevation_range_deg)
+    return incidence, elevation, tracker.acceptance_half_angle_deg - incidence, elevation_margin
 
 
 def _least(pose: np.ndarray, value: np.ndarray, what: np.ndarray, n: int):
