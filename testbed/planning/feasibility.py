@@ -73,8 +73,7 @@ class Feasibility:
         flat = q.reshape(-1, q.shape[-1])
         if not len(flat):
             return np.ones(q.shape[:-1], dtype=bool)
-        return _checker(self.robot, self.cell, self.tracker).check(flat).feasible.reshape(
-            q.shape[:-1])
+        return _checker(self.robot, self.cell, self.tracker).feasible(flat).reshape(q.shape[:-1])
 
     def collision_free(self, q_rad: np.ndarray) -> np.ndarray:
         """Whether each configuration (..., n) keeps the robot's collision model (self-collision
