@@ -6,7 +6,12 @@ own margin; and two of MuJoCo's defaults off:
 
 - the midphase, whose per-body bounding-volume trees drop pairs nearer than their margin that do
   not touch (it misses a wrist pair 19 mm apart, measured by ``mj_geomDistance``; the beam's
-  tree would also keep its compiled length);
+  tree would also keep its compiled length). It tests a tree's inner boxes with the bodies'
+  ``body_margin``, which the compiler derives from the geoms' margins and which keeps its
+  compiled 0 when the margins are set afterwards, as here; given the geoms' margin it drops no
+  pair (the robot's check on 5,000 random KR 270 and UR5e poses: every margin and pair equal),
+  but it is slower for these few-geom bodies (0.75x and 0.49x the rate without it, measured), so
+  it stays off;
 - the multiple contacts of convex pairs, whose distances are not the pair's (2.1 mm more than the
   exact 4.8 mm between a wrist box and the fence; one contact per pair gives it to 1 µm).
 
