@@ -193,7 +193,10 @@ def test_the_tool_never_blocks_a_beam_inside_the_acceptance_cone(cell, batch):
 
 def test_a_tracker_elevation_range_is_a_c7_limit(robot, chain):
     tracker = dataclasses.replace(SCENARIO.tracker, elevation_range_deg=(-10.0, 15.0))
-    result = check(CellModel.build(robot, SCENARIO.cell, tracker), SEEN_DEG)
+    ranged = CellModel.build(robot, SCENARIO.cell, tracker)
+    result = check(ranged, SEEN_DEG)
+    with CellChecker(ranged) as checker:
+        assert not checker.feasible(np.deg2rad([SEEN_DEG]))[0]
     beam = chain.position(np.deg2rad([SEEN_DEG]))[0] - tracker.head_mm
     elevation = np.rad2deg(np.arcsin(beam[2] / np.linalg.norm(beam)))  # axes parallel to the base's
     assert result.elevation_deg[0] == pytest.approx(elevation, abs=1e-6)
