@@ -1,7 +1,8 @@
 """Resolve a scenario on a robot once, by the rule of docs/scenarios.md, "Any robot", and check it.
 
 A value left as the named scenario has it is the robot's (scaled to its reach or rating, its
-``test`` keyframe, its identifiable set); a value set is used as given. Every check that needs the
+``test`` keyframe, its identifiable set, the cell its folder states:
+:mod:`testbed.scenario.robot_cell`); a value set is used as given. Every check that needs the
 robot runs here, so a :class:`~testbed.scenario.scenario_on_robot.ScenarioOnRobot` is valid by
 construction.
 """
@@ -24,6 +25,7 @@ from testbed.scenario.consistency import (
     check_test_conditions,
 )
 from testbed.scenario.defaults import SCENARIOS, get_scenario
+from testbed.scenario.robot_cell import cell_on_robot, tracker_on_robot
 from testbed.scenario.scenario import Scenario
 from testbed.scenario.scenario_on_robot import Reduction, ScenarioOnRobot
 from testbed.scenario.selection import intent_of, read_selection
@@ -60,7 +62,9 @@ def resolve(scenario: Scenario | str, robot: RobotModel) -> ScenarioOnRobot:
     if not scenario.minimal_set:
         _check_no_merged_pair(scenario.parameters, parameters, max_force, robot, weight)
     return ScenarioOnRobot(scenario, robot, parameters, reduction, test_pose, test_force,
-                           max_force, constraints, _truth(scenario, scenario.truth, robot))
+                           max_force, constraints, _truth(scenario, scenario.truth, robot),
+                           tracker_on_robot(scenario.tracker, named.tracker, robot),
+                           cell_on_robot(scenario.cell, named.cell, robot))
 
 
 def _check_no_merged_pair(selection: str, params: ParameterSet, max_force_N: float,

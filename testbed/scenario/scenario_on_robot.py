@@ -74,6 +74,9 @@ class ScenarioOnRobot:
         constraints: The work cell's constraints on the robot (lengths scaled by reach, C2 by
             rating).
         truth: How the simulated robot is drawn, its deviating set in the robot's space.
+        tracker: The tracker, placed on the robot (its folder's cell, or the named placement
+            scaled by reach: :mod:`testbed.scenario.robot_cell`).
+        cell: The work cell on the robot, likewise; None for none.
     """
 
     scenario: Scenario
@@ -85,6 +88,8 @@ class ScenarioOnRobot:
     max_force_N: float
     constraints: Constraints
     truth: TruthSpec
+    tracker: TrackerSpec
+    cell: CellSpec | None
 
     def __post_init__(self) -> None:
         for name in ("test_pose_rad", "test_force_N"):
@@ -113,10 +118,6 @@ class ScenarioOnRobot:
         return self.scenario.minimal_set
 
     @property
-    def tracker(self) -> TrackerSpec:
-        return self.scenario.tracker
-
-    @property
     def sigma_mm(self) -> float:
         """The tracker's isotropic noise per coordinate, in [mm] (``Scenario.sigma_mm``)."""
         return self.scenario.sigma_mm
@@ -125,10 +126,6 @@ class ScenarioOnRobot:
     def noise(self) -> TrackerNoise:
         """The tracker's error model (``Scenario.noise``)."""
         return self.scenario.noise
-
-    @property
-    def cell(self) -> CellSpec | None:
-        return self.scenario.cell
 
     @property
     def model(self) -> ModelSpec:
@@ -152,7 +149,8 @@ class ScenarioOnRobot:
 
         What a results folder records (``config.toml``): the identified set in the robot's names
         (the reduced selection, with ``minimal_set``, when a reduction found it), the test pose in
-        [deg] ([mm] for a slide), the forces and the work cell scaled, the truth's deviating set.
+        [deg] ([mm] for a slide), the forces, the constraints, the tracker's placement and the
+        work cell on the robot, the truth's deviating set.
         """
         if self.reduction is None:  # the robot reads the selection as given
             parameters, minimal = self.scenario.parameters, self.scenario.minimal_set
@@ -166,5 +164,5 @@ class ScenarioOnRobot:
             self.scenario, parameters=parameters, minimal_set=minimal,
             max_force_N=float(self.max_force_N), test_pose_deg=tuple(given),
             test_force_N=tuple(float(f) for f in self.test_force_N),
-            constraints=self.constraints, truth=self.truth)
+            constraints=self.constraints, truth=self.truth, tracker=self.tracker, cell=self.cell)
 
