@@ -63,8 +63,12 @@ def test_on_another_robot_the_intent_is_made_identifiable(arm, name):
     assert params.names == expected.names and params.space == arm.parameters
     assert scenario.max_force_N == (0.0 if name == "geometric" else rating)
     truth = scenario.truth
-    deviating = identifiable_set(arm, geometric=True, compliances=False).names
+    # the cell's truth: the geometric set as the cell measures it (the base frame unknown, so
+    # the first joint's tilts are the registration's), less the registration itself
+    geometric = identifiable_set(arm, geometric=True, compliances=False, frames=name == "cell")
+    deviating = [s.name for s in geometric.specs if s.kind != "frame"]
     assert truth.deviating == ("" if name == "elastostatic" else "+".join(deviating))
+    assert name != "cell" or not any(n.startswith("j1.rot") for n in deviating)
     assert truth.compliances_rad_per_Nm is None  # the model file's
 
 

@@ -148,7 +148,14 @@ def _truth(scenario: Scenario, truth: TruthSpec, robot: RobotModel) -> TruthSpec
     """How the simulated ``robot`` is drawn: ``truth`` with its deviating set in the robot's space
     (as the robot reads it, else the robot's identifiable geometric set) and its compliances
     checked against the robot's joints (None: the model file's; a file that states no stiffness is
-    refused when the truth deflects, and rigid when it cannot)."""
+    refused when the truth deflects, and rigid when it cannot).
+
+    The robot's identifiable geometric set is found as the scenario measures: with the base frame
+    unknown where the tracker reports in its own frame. A first joint's tilt then merges into the
+    registration's, which the truth draws apart (0.5°, ten times the joints' spread), as the KR
+    270's ``geometric12`` holds lengths and zero offsets and no tilt of A1; what the tilt would
+    add under the arm's weight is a stated unmodelled error (docs/cell.md, "The cell on any
+    robot")."""
     compliances = truth.compliances_rad_per_Nm
     if compliances is not None and len(compliances) != robot.n_joints:
         refuse("[truth] compliances_rad_per_Nm", compliances, f"has {len(compliances)} values, "
@@ -170,5 +177,7 @@ def _truth(scenario: Scenario, truth: TruthSpec, robot: RobotModel) -> TruthSpec
                    f"lists compliances ({', '.join(deviating.compliances.names)})",
                    "set the true compliances with compliances_rad_per_Nm instead")
         return truth
-    deviating = identifiable_set(robot, geometric=True, compliances=False)
-    return dataclasses.replace(truth, deviating="+".join(deviating.names))
+    frames = scenario.tracker.in_tracker_frame
+    deviating = identifiable_set(robot, geometric=True, compliances=False, frames=frames)
+    names = [s.name for s in deviating.specs if s.kind != "frame"]
+    return dataclasses.replace(truth, deviating="+".join(names))
