@@ -36,6 +36,7 @@ import numpy as np
 from testbed.errors import PlanningError
 from testbed.estimator.serial_chain import SerialChain
 from testbed.planning.aiming import aim_wrist
+from testbed.planning.infeasibility import why_infeasible
 from testbed.robot.robot_model import RobotModel
 from testbed.scenario import Constraints
 from testbed.scenario.cell_spec import CellSpec
@@ -166,12 +167,13 @@ class Feasibility:
             force = np.array([0.0, 0.0, -min(1.0, self.constraints.max_force_N)])
         out, drawn = [], 0
         batch = max(4096, 2 * n)
+        q = np.empty((0, self.robot.n_joints))  # the last batch drawn, which a refusal explains
         while sum(len(o) for o in out) < n:
             if drawn >= max_draws:
                 raise PlanningError(
                     f"only {sum(len(o) for o in out)} of {n} feasible configurations in {drawn} "
-                    f"random draws: the work-cell constraints ({self.constraints}) admit almost no "
-                    f"pose; relax the SMR height/radius, the workspace box or the tool tilt"
+                    f"random draws: the constraints admit almost no pose; "
+                    f"{why_infeasible(self, q, force)}"
                 )
             q = self.robot.random_configurations(rng, batch)
             if self.cell is not None:  # the wrist turned to face the right way (planning.aiming)
