@@ -5,10 +5,10 @@ The named scenarios place the tracker and the cell's obstacles where they suit t
 A1). On another robot, a placement left as the named scenario has it is (docs/cell.md, "The cell
 on any robot"):
 
-- the robot's own where its folder states it: ``cell.toml`` beside the model file (as
-  menagerie's ``scene.xml`` is), with a ``[tracker]`` table of the placement keys
-  (``position_mm``, ``rotation_deg`` or ``transform``) and a ``[cell]`` table of any of its
-  keys, read as a campaign configuration reads them;
+- the robot's own where its folder states it: ``<model>.cell.toml`` beside the model file
+  ``<model>.xml`` (as menagerie's ``scene.xml`` is; :func:`cell_file`), with a ``[tracker]``
+  table of the placement keys (``position_mm``, ``rotation_deg`` or ``transform``) and a
+  ``[cell]`` table of any of its keys, read as a campaign configuration reads them;
 - else the KR 270's, scaled about the robot's base by the ratio of the reaches
   (:func:`~testbed.scenario.scaling.reach_ratio`): every obstacle's centre and size and the
   tracker head's position. The tracker's own sizes (head, tripod), the clearances, the beam's
@@ -35,7 +35,7 @@ from testbed.toml_io import read_table, read_toml
 if TYPE_CHECKING:  # the robot model imports MuJoCo; a scenario is read without it
     from testbed.robot.robot_model import RobotModel
 
-CELL_FILE = "cell.toml"  # beside the robot's model file
+_CELL_SUFFIX = ".cell.toml"  # ur5e.xml states its cell in ur5e.cell.toml
 _TRACKER_PLACEMENT = ("position_mm", "rotation_rad")  # fields; TOML: position_mm, rotation_deg
 _TRACKER_KEYS = ("position_mm", "rotation_deg", "transform")
 _OBSTACLES = ("boxes", "cylinders", "spheres")
@@ -43,7 +43,7 @@ _OBSTACLES = ("boxes", "cylinders", "spheres")
 
 @dataclasses.dataclass(frozen=True)
 class RobotCell:
-    """What a robot's folder states of its cell (:data:`CELL_FILE`); empty where it states none.
+    """What a robot's folder states of its cell (:func:`cell_file`); empty where it states none.
 
     Attributes:
         path: The file, or None.
@@ -56,15 +56,20 @@ class RobotCell:
     cell: dict = dataclasses.field(default_factory=dict)
 
 
+def cell_file(robot: RobotModel) -> Path:
+    """Where the robot's folder states its cell: ``<model>.cell.toml`` beside ``<model>.xml``."""
+    return robot.mjcf_path.with_suffix(_CELL_SUFFIX)
+
+
 def stated_cell(robot: RobotModel) -> RobotCell:
-    """The cell the robot's folder states (:data:`CELL_FILE` beside its model file).
+    """The cell the robot's folder states (:func:`cell_file`).
 
     Raises:
         InputError: the file is no valid TOML, has a section other than ``[tracker]`` and
             ``[cell]``, a ``[tracker]`` key that is no placement, or a value its table refuses,
             naming the file.
     """
-    return _stated(robot.mjcf_path.parent / CELL_FILE)
+    return _stated(cell_file(robot))
 
 
 @functools.lru_cache(maxsize=16)
