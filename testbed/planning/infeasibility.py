@@ -49,8 +49,9 @@ class ConstraintToll:
 
     def describe(self) -> str:
         culprit = f", most often {self.culprit}" if self.culprit else ""
+        digits = 3 if self.unit.startswith("(") else 1  # a sine, or [mm], [deg], [N]
         return (f"{self.label} fails on {self.failing} of {self.checked}{culprit} (best margin "
-                f"{self.best_margin:+.3g} {self.unit})")
+                f"{self.best_margin:+.{digits}f} {self.unit})")
 
 
 def why_infeasible(feasibility: Feasibility, q_rad: np.ndarray,
@@ -138,7 +139,7 @@ def _cone_margin_deg(g: np.ndarray, half_deg: float) -> np.ndarray:
 def _tracker_fix(tracker) -> str:
     head = ", ".join(f"{v:.0f}" for v in tracker.position_mm)
     return (f"place the tracker where the SMR can face it (the head is at ({head}) mm: "
-            f"[tracker] position_mm, or the robot folder's cell.toml, docs/cell.md), turn the "
+            f"[tracker] position_mm, or the robot's <model>.cell.toml, docs/cell.md), turn the "
             f"SMR's opening ([tracker] smr_axis), or widen [tracker] acceptance_half_angle_deg "
             f"({tracker.acceptance_half_angle_deg:g}°)")
 
@@ -166,13 +167,13 @@ def _simulated(feasibility: Feasibility, q: np.ndarray) -> list[ConstraintToll]:
     return [
         ConstraintToll("C5 collision", int((~check.collision_free).sum()), len(q),
                        float(check.collision_margin_mm.max()), "mm",
-                       f"move or shrink the obstacles ([cell], or the robot folder's cell.toml), "
+                       f"move or shrink the obstacles ([cell], or the robot's <model>.cell.toml), "
                        f"or lower [cell] clearance_mm ({cell.clearance_mm:g} mm)",
                        _most_common(check.collision_pair, check.collision_margin_mm, check.labels)),
         ConstraintToll("C6 line of sight", int((~check.in_sight).sum()), len(q),
                        float(check.sight_margin_mm.max()), "mm",
                        "place the tracker where nothing stands in the beam ([tracker] "
-                       "position_mm, or the robot folder's cell.toml), or lower [cell] "
+                       "position_mm, or the robot's <model>.cell.toml), or lower [cell] "
                        f"beam_clearance_mm ({cell.beam_clearance_mm:g} mm)",
                        _most_common(check.sight_blocker[:, None], check.sight_margin_mm,
                                     check.labels)),
