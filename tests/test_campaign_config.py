@@ -108,7 +108,10 @@ def test_written_configuration_reads_back_to_the_same_configuration(tmp_path, co
                          ids=lambda p: p.parent.name)
 def test_committed_campaign_configurations_still_load(tmp_path, path):
     config = load_config(path)
-    assert config.scenario.parameters == get_scenario(config.scenario.name).parameters
+    named = get_scenario(config.scenario.name)
+    if config.robot.model:  # another robot's example: the named selection as that robot reads it
+        named = resolve(named, load_robot(config.robot.path)).as_scenario()
+    assert config.scenario.parameters == named.parameters
     assert load_text(tmp_path, config_toml(config)) == config
 
 
