@@ -25,7 +25,7 @@ _MUJOCO_POSES = 512  # C5-C7 checked on at most this many of the poses that pass
 
 
 @dataclass(frozen=True)
-class ConstraintToll:
+class _ConstraintToll:
     """One constraint over the sampled poses.
 
     Attributes:
@@ -83,7 +83,7 @@ def _closed_form(feasibility: Feasibility, q: np.ndarray, force_N) -> tuple[list
     for label, width, to_margin, unit, fix in _columns(feasibility):
         g = values[:, start:start + width].max(axis=-1)
         start += width
-        tolls.append(ConstraintToll(label, int((g > 0).sum()), len(q), float(np.max(to_margin(g))),
+        tolls.append(_ConstraintToll(label, int((g > 0).sum()), len(q), float(np.max(to_margin(g))),
                                     unit, fix))
     if start != values.shape[1]:
         raise AssertionError(f"the diagnosis reads {start} constraint columns of "
@@ -144,7 +144,7 @@ def _tracker_fix(tracker) -> str:
             f"({tracker.acceptance_half_angle_deg:g}°)")
 
 
-def _simulated(feasibility: Feasibility, q: np.ndarray) -> list[ConstraintToll]:
+def _simulated(feasibility: Feasibility, q: np.ndarray) -> list[_ConstraintToll]:
     """The tolls MuJoCo finds on poses that keep C1-C4: C5-C7 in a cell, else the robot's own
     collision model."""
     if not len(q):
@@ -153,7 +153,7 @@ def _simulated(feasibility: Feasibility, q: np.ndarray) -> list[ConstraintToll]:
         from testbed.cell.robot_collisions import RobotCollisions
 
         check = RobotCollisions.cached(feasibility.robot).check(q)
-        return [ConstraintToll("the robot's own collisions", int((~check.collision_free).sum()),
+        return [_ConstraintToll("the robot's own collisions", int((~check.collision_free).sum()),
                                len(q), float(check.margin_mm.max()), "mm",
                                "the arm meets itself or the floor in these poses: check the "
                                "model file's collision geoms and <contact><exclude> pairs",
@@ -165,19 +165,19 @@ def _simulated(feasibility: Feasibility, q: np.ndarray) -> list[ConstraintToll]:
         check = checker.check(q)
     cell = feasibility.cell
     return [
-        ConstraintToll("C5 collision", int((~check.collision_free).sum()), len(q),
+        _ConstraintToll("C5 collision", int((~check.collision_free).sum()), len(q),
                        float(check.collision_margin_mm.max()), "mm",
                        f"move or shrink the obstacles ([cell], or the robot's <model>.cell.toml), "
                        f"or lower [cell] clearance_mm ({cell.clearance_mm:g} mm)",
                        _most_common(check.collision_pair, check.collision_margin_mm, check.labels)),
-        ConstraintToll("C6 line of sight", int((~check.in_sight).sum()), len(q),
+        _ConstraintToll("C6 line of sight", int((~check.in_sight).sum()), len(q),
                        float(check.sight_margin_mm.max()), "mm",
                        "place the tracker where nothing stands in the beam ([tracker] "
                        "position_mm, or the robot's <model>.cell.toml), or lower [cell] "
                        f"beam_clearance_mm ({cell.beam_clearance_mm:g} mm)",
                        _most_common(check.sight_blocker[:, None], check.sight_margin_mm,
                                     check.labels)),
-        ConstraintToll("C7 acceptance (MuJoCo)", int((~check.accepted).sum()), len(q),
+        _ConstraintToll("C7 acceptance (MuJoCo)", int((~check.accepted).sum()), len(q),
                        float(np.minimum(check.acceptance_margin_deg,
                                         check.elevation_margin_deg).max()), "deg",
                        _tracker_fix(feasibility.tracker)),
