@@ -1,7 +1,8 @@
 """Resolve a scenario on a robot once, by the rule of docs/scenarios.md, "Any robot", and check it.
 
 A value left as the named scenario has it is the robot's (scaled to its reach or rating, its
-``test`` keyframe, its identifiable set); a value set is used as given. Every check that needs the
+``test`` keyframe, its identifiable set, the cell its folder states:
+:mod:`testbed.scenario.robot_cell`); a value set is used as given. Every check that needs the
 robot runs here, so a :class:`~testbed.scenario.scenario_on_robot.ScenarioOnRobot` is valid by
 construction.
 """
@@ -24,6 +25,7 @@ from testbed.scenario.consistency import (
     check_test_conditions,
 )
 from testbed.scenario.defaults import SCENARIOS, get_scenario
+from testbed.scenario.robot_cell import cell_on_robot, tracker_on_robot
 from testbed.scenario.scenario import Scenario
 from testbed.scenario.scenario_on_robot import Reduction, ScenarioOnRobot
 from testbed.scenario.selection import intent_of, read_selection
@@ -60,7 +62,9 @@ def resolve(scenario: Scenario | str, robot: RobotModel) -> ScenarioOnRobot:
     if not scenario.minimal_set:
         _check_no_merged_pair(scenario.parameters, parameters, max_force, robot, weight)
     return ScenarioOnRobot(scenario, robot, parameters, reduction, test_pose, test_force,
-                           max_force, constraints, _truth(scenario, scenario.truth, robot))
+                           max_force, constraints, _truth(scenario, scenario.truth, robot),
+                           tracker_on_robot(scenario.tracker, named.tracker, robot),
+                           cell_on_robot(scenario.cell, named.cell, robot))
 
 
 def _check_no_merged_pair(selection: str, params: ParameterSet, max_force_N: float,
@@ -144,7 +148,14 @@ def _truth(scenario: Scenario, truth: TruthSpec, robot: RobotModel) -> TruthSpec
     """How the simulated ``robot`` is drawn: ``truth`` with its deviating set in the robot's space
     (as the robot reads it, else the robot's identifiable geometric set) and its compliances
     checked against the robot's joints (None: the model file's; a file that states no stiffness is
-    refused when the truth deflects, and rigid when it cannot)."""
+    refused when the truth deflects, and rigid when it cannot).
+
+    The robot's identifiable geometric set is found as the scenario measures: with the base frame
+    unknown where the tracker reports in its own frame. A first joint's tilt then merges into the
+    registration's, which the truth draws apart (0.5°, ten times the joints' spread), as the KR
+    270's ``geometric12`` holds lengths and zero offsets and no tilt of A1; what the tilt would
+    add under the arm's weight is a stated unmodelled error (docs/cell.md, "The cell on any
+    robot")."""
     compliances = truth.compliances_rad_per_Nm
     if compliances is not None and len(compliances) != robot.n_joints:
         refuse("[truth] compliances_rad_per_Nm", compliances, f"has {len(compliances)} values, "
@@ -166,5 +177,7 @@ def _truth(scenario: Scenario, truth: TruthSpec, robot: RobotModel) -> TruthSpec
                    f"lists compliances ({', '.join(deviating.compliances.names)})",
                    "set the true compliances with compliances_rad_per_Nm instead")
         return truth
-    deviating = identifiable_set(robot, geometric=True, compliances=False)
-    return dataclasses.replace(truth, deviating="+".join(deviating.names))
+    frames = scenario.tracker.in_tracker_frame
+    deviating = identifiable_set(robot, geometric=True, compliances=False, frames=frames)
+    names = [s.name for s in deviating.specs if s.kind != "frame"]
+    return dataclasses.replace(truth, deviating="+".join(names))
