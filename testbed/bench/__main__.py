@@ -16,6 +16,7 @@ TOPICS = {
     "compensation": "the true robot at compensated commands against the identified covariance",
     "collisions": "the robot's own collision checks (its links, the floor) per second, one core",
     "planned-poses": "every planner's poses against the collision clearance, the steps, repeats",
+    "margins": "a cell plan in 1,000 drawn truths beside the probability its margins promise",
 }
 
 

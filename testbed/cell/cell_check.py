@@ -7,6 +7,7 @@ Poses are numbered from 1 in messages, as the rows of a plan.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +54,12 @@ class CellCheck:
 
     def __len__(self) -> int:
         return len(self.collision_margin_mm)
+
+    def rows(self, index) -> CellCheck:
+        """The verdicts of the poses ``index`` selects (a mask or indices), as a check of those."""
+        arrays = {f.name: getattr(self, f.name)[index] for f in dataclasses.fields(self)
+                  if isinstance(getattr(self, f.name), np.ndarray)}
+        return dataclasses.replace(self, **arrays)
 
     @property
     def collision_free(self) -> np.ndarray:

@@ -66,14 +66,19 @@ class CellModel:
     head_site: int
 
     @classmethod
-    def build(cls, robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> CellModel:
+    def build(cls, robot: RobotModel, cell: CellSpec, tracker: TrackerSpec,
+              arm: mujoco.MjSpec | None = None) -> CellModel:
         """Compile the cell of :func:`testbed.cell.scene.build_spec` and check the robot's base.
+
+        Args:
+            arm: The robot's specification to place in the cell (default: the nominal file's;
+                the truth side gives its perturbed robot's, with the tracker where it stands).
 
         Raises:
             InputError: the cell cannot be compiled, or an obstacle is inside the clearance of
                 the robot's base.
         """
-        spec, names = build_spec(robot, cell, tracker)
+        spec, names = build_spec(robot, cell, tracker, arm)
         try:
             model = spec.compile()
         except ValueError as exc:

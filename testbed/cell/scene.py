@@ -54,8 +54,13 @@ _M_PER_MM = 1e-3
 _GEOM = mujoco.mjtGeom
 
 
-def build_spec(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> tuple[mujoco.MjSpec, dict]:
+def build_spec(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec,
+               arm: mujoco.MjSpec | None = None) -> tuple[mujoco.MjSpec, dict]:
     """The cell's scene (see the module) and what messages call each colliding geom.
+
+    Args:
+        arm: The robot's specification to place in the cell (default: ``robot.spec()``, the
+            nominal file; the truth side gives its perturbed one).
 
     Returns:
         The specification, and ``{geom name: label}`` for every geom that collides
@@ -64,7 +69,7 @@ def build_spec(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec) -> tuple
     Raises:
         InputError: the ``[cell] mjcf`` file is missing, unreadable or has joints.
     """
-    spec, labels = robot_spec(robot, cell.floor)
+    spec, labels = robot_spec(robot, cell.floor, arm)
     labels |= _obstacles(spec, cell)
     labels |= _tracker(spec, cell, tracker)
     labels |= _user_scene(spec, cell.mjcf)
@@ -83,11 +88,13 @@ def _collides(geom, contype: int, conaffinity: int):
     return geom
 
 
-def robot_spec(robot: RobotModel, floor: bool) -> tuple[mujoco.MjSpec, dict]:
+def robot_spec(robot: RobotModel, floor: bool,
+               arm: mujoco.MjSpec | None = None) -> tuple[mujoco.MjSpec, dict]:
     """The robot's colliding geoms (see the module) and, with ``floor``, the plane z = 0 of the base
     frame, which the robot's base stands on (a world geom: MuJoCo never checks it against the
-    bodies welded to the world); and what messages call each colliding geom."""
-    spec = robot.spec()
+    bodies welded to the world); and what messages call each colliding geom. ``arm`` is the
+    robot's specification, edited in place (default: a fresh ``robot.spec()``)."""
+    spec = robot.spec() if arm is None else arm
     labels = _robot_geoms(spec)
     if floor:
         _collides(spec.worldbody.add_geom(name=FLOOR_GEOM, type=_GEOM.mjGEOM_PLANE, size=[0, 0, 0.05],

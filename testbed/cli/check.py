@@ -17,8 +17,15 @@ elsewhere; the poses are checked as commanded (the loads, which deflect the arm 
 are not applied). The cell is the scenario's (``--scenario``, e.g. ``cell``) or a campaign
 configuration's ``[cell]`` and ``[tracker]`` (``--config``).
 
-Exit status 0 when every pose keeps the constraints, 1 when one does not (see
-:mod:`testbed.cli.common`).
+In a cell, a second table gives each pose's margins against the cell as it will be on the day
+(docs/cell.md, "Margins"): the pose where the arm will stand, sagged as the model predicts under
+the plan's load and the arm's weight, each constraint's nominal margin there, the standard
+deviation σ of its value from the scenario's ``[truth]`` spreads, and the probability Φ(m/σ) that
+the real cell keeps it; and the probability that the pose keeps all of them (a lower bound),
+against ``[cell] keep_probability``.
+
+Exit status 0 when every pose keeps the constraints (in a cell, with ``keep_probability`` too), 1
+when one does not (see :mod:`testbed.cli.common`).
 """
 
 from __future__ import annotations
@@ -54,14 +61,19 @@ def main(argv: list[str] | None = None) -> int:
         result = RobotCollisions.cached(robot).check(plan.q_rad)
         lines, ok = _collision_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name), \
             result.collision_free.all()
+        margin_lines = []
     else:
         from testbed.cell import CellChecker, CellModel
+        from testbed.planning.feasibility import Feasibility
 
         with CellChecker(CellModel.of(robot, scenario)) as checker:
             result = checker.check(plan.q_rad)
         lines, ok = _report_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name), \
             result.feasible.all()
-    for line in lines + _plan_notes(plan, robot):
+        margins = Feasibility.of(scenario).cell_margins(plan.q_rad, plan.wrench.force_N)
+        margin_lines = _margin_lines(margins, scenario.truth)
+        ok &= margins.kept.all()
+    for line in lines + _plan_notes(plan, robot) + margin_lines:
         print(line)
     return 0 if ok else CHECK_FAILED
 
@@ -147,3 +159,39 @@ def _cell(margin: float, holds: bool, cap: float | None) -> str:
     """A margin as the table shows it: ``+12.3 ok``, ``-4.0 FAIL``, ``>= +100 ok`` at the cap."""
     value = f">= {cap:+g}" if cap is not None and margin >= cap else f"{margin:+.1f}"
     return f"{value} {'ok' if holds else 'FAIL'}"
+
+
+def _margin_lines(margins, truth) -> list[str]:
+    """Per pose, each constraint's margin where the arm will stand, its σ and the probability the
+    real cell keeps it, and the pose's; the poses that fall short of ``keep_probability``."""
+    from testbed.cell import REPORT_RANGE_MM
+
+    target = margins.keep_probability
+    columns = margins.columns()
+    lines = ["", f"margins against the cell on the day: each pose sagged as the model predicts "
+             f"(its load, the arm's weight), σ from [truth]: registration "
+             f"{truth.registration_std_mm:g} mm / {np.rad2deg(truth.registration_std_rad):g}°, SMR "
+             f"{truth.smr_std_mm:g} mm, lengths {truth.length_std_mm:g} mm, offsets "
+             f"{np.rad2deg(truth.offset_std_rad):g}°; keep_probability {target:g} "
+             f"(margin z = {margins.z:.2f} σ where one constraint binds)",
+             f"{'pose':>5}  " + "  ".join(f"{name + ' [' + unit + '] m (σ) P':>31}"
+                                          for name, _, _, unit in columns) + f"  {'P(pose)':>8}"]
+    probabilities = margins.probabilities()
+    for i in range(len(margins)):
+        cells = []
+        for c, (_, margin, std, unit) in enumerate(columns):
+            capped = unit == "mm" and margin[i] >= REPORT_RANGE_MM
+            value = f">= {REPORT_RANGE_MM:+g}" if capped else (
+                f"{margin[i]:+.1f}" if unit == "mm" else f"{margin[i]:+.2f}")
+            cells.append(f"{value} ({std[i]:.{1 if unit == 'mm' else 2}f}) {probabilities[c, i]:.4f}")
+        kept = margins.kept[i]
+        lines.append(f"{i + 1:>5}  " + "  ".join(f"{cell:>31}" for cell in cells)
+                     + f"  {margins.pose_probability[i]:>8.4f}" + ("" if kept else "   short"))
+    short = np.flatnonzero(~margins.kept)
+    lines.append(f"{len(margins) - len(short)} of {len(margins)} poses keep C5-C7 in the real cell "
+                 f"with probability >= {target:g}" + ("" if not len(short) else
+                 "; short: " + ", ".join(f"pose {i + 1} ({margins.pose_probability[i]:.3f})"
+                                         for i in short)
+                 + ": replan in this scenario (the planners keep the margins), or lower "
+                   "[cell] keep_probability"))
+    return lines

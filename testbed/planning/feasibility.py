@@ -33,12 +33,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from testbed.cell.margins import CellSpreads
 from testbed.errors import PlanningError
+from testbed.estimator.arm_weight import ArmWeight
+from testbed.estimator.joint_deflection import joint_deflection_rad
 from testbed.estimator.serial_chain import SerialChain
 from testbed.planning.aiming import aim_wrist
 from testbed.robot.robot_model import RobotModel
 from testbed.scenario import Constraints
 from testbed.scenario.cell_spec import CellSpec
+from testbed.scenario.model_spec import ModelSpec
+from testbed.scenario.scenario_on_robot import ScenarioOnRobot
 from testbed.scenario.tracker import TrackerSpec
 
 _LOAD_EPS_N = 1e-9  # a force below this counts as no load
@@ -59,22 +64,64 @@ class Feasibility:
     loads_required: bool = False
     cell: CellSpec | None = None
     tracker: TrackerSpec | None = None
+    model: ModelSpec = ModelSpec(gravity=False)
+    spreads: CellSpreads = CellSpreads()
+
+    @classmethod
+    def of(cls, scenario: ScenarioOnRobot, chain: SerialChain | None = None,
+           constraints: Constraints | None = None) -> Feasibility:
+        """The constraints of a scenario on its robot (``constraints``: the scenario's unless
+        given), with its cell, the tracker, the model's weight and the ``[truth]`` spreads the
+        cell's margins come from."""
+        cell = scenario.cell
+        return cls(scenario.robot, SerialChain.from_robot(scenario.robot) if chain is None else chain,
+                   scenario.constraints if constraints is None else constraints,
+                   scenario.loads_required, cell,
+                   scenario.tracker if cell else None, scenario.model,
+                   CellSpreads.of(scenario.truth, scenario.robot) if cell else CellSpreads())
 
     @property
     def has_cell(self) -> bool:
         return self.cell is not None
 
-    def cell_feasible(self, q_rad: np.ndarray) -> np.ndarray:
-        """Whether each configuration (..., n) keeps C5-C7 in the cell, shape (...); all True
-        without a cell."""
+    def cell_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None) -> np.ndarray:
+        """Whether each configuration (..., n) keeps C5-C7 with margin in the cell, shape (...);
+        all True without a cell: see :meth:`cell_margins`."""
         q = np.asarray(q_rad, dtype=float)
         if self.cell is None:
             return np.ones(q.shape[:-1], dtype=bool)
         flat = q.reshape(-1, q.shape[-1])
         if not len(flat):
             return np.ones(q.shape[:-1], dtype=bool)
-        return _checker(self.robot, self.cell, self.tracker).check(flat).feasible.reshape(
-            q.shape[:-1])
+        force = None if force_N is None else np.broadcast_to(force_N, q.shape[:-1] + (3,)).reshape(-1, 3)
+        return self.cell_margins(flat, force).kept.reshape(q.shape[:-1])
+
+    def cell_margins(self, q_rad: np.ndarray, force_N: np.ndarray | None = None):
+        """C5-C7 at configurations (N, n) [rad] under forces (N, 3) [N] (None: unloaded), as the
+        arm will stand, sagged as the model predicts (:func:`joint_deflection_rad`), with the
+        margins and probabilities of :class:`~testbed.cell.margin_check.MarginCheck` against the
+        scenario's stated spreads; the margins are computed only for the poses that keep C5-C7
+        at the sag (the others' probability is 0)."""
+        from testbed.cell.cell_check import CellCheck
+        from testbed.cell.margin_check import MarginCheck
+
+        q = np.asarray(q_rad, dtype=float)
+        standing = q + self.joint_deflection_rad(q, force_N)
+        check = _checker(self.robot, self.cell, self.tracker).check(standing)
+        std = np.zeros((4, len(q)))
+        ok = check.feasible
+        if ok.any():
+            part = _margins(self.robot, self.cell, self.tracker, self.spreads).evaluate(
+                standing[ok], CellCheck.rows(check, ok), self.cell.keep_probability)
+            std[:, ok] = (part.collision_std_mm, part.sight_std_mm, part.acceptance_std_deg,
+                          part.elevation_std_deg)
+        return MarginCheck(check, *std, self.cell.keep_probability)
+
+    def joint_deflection_rad(self, q_rad: np.ndarray, force_N: np.ndarray | None = None):
+        """The joints' deflection the model predicts under the forces (..., 3) [N] and, with the
+        scenario's ``[model] gravity``, the arm's weight, shape (..., n), in [rad]."""
+        return joint_deflection_rad(self.chain, self.robot.compliance_rad_per_Nm, q_rad, force_N,
+                                    _weight(self.robot, self.model))
 
     def collision_free(self, q_rad: np.ndarray) -> np.ndarray:
         """Whether each configuration (..., n) keeps the robot's collision model (self-collision
@@ -143,7 +190,11 @@ class Feasibility:
         if np.any(ok):
             q = np.broadcast_to(np.asarray(q_rad, dtype=float), ok.shape + (self.robot.n_joints,))
             ok = ok.copy()
-            ok[ok] = self.cell_feasible(q[ok]) if self.cell is not None else self.collision_free(q[ok])
+            if self.cell is None:
+                ok[ok] = self.collision_free(q[ok])
+            else:
+                force = None if force_N is None else np.broadcast_to(force_N, ok.shape + (3,))[ok]
+                ok[ok] = self.cell_feasible(q[ok], force)
         return ok
 
     def sample_configurations(self, rng: np.random.Generator, n: int, loaded: bool = False,
@@ -197,3 +248,28 @@ def _checker_of_file(path, cell: CellSpec, tracker: TrackerSpec):
     from testbed.robot.robot_model import load_robot
 
     return CellChecker(CellModel.cached(load_robot(path), cell, tracker))
+
+
+def _margins(robot: RobotModel, cell: CellSpec, tracker: TrackerSpec, spreads: CellSpreads):
+    """One margin computation per robot file, cell and spreads in each process (it holds MuJoCo
+    data and the robot's shifted copies, compiled once), keyed by the file as the checker is."""
+    return _margins_of_file(robot.mjcf_path, cell, tracker, spreads)
+
+
+@functools.lru_cache(maxsize=8)
+def _margins_of_file(path, cell: CellSpec, tracker: TrackerSpec, spreads: CellSpreads):
+    from testbed.cell import CellMargins, CellModel
+    from testbed.robot.robot_model import load_robot
+
+    return CellMargins(CellModel.cached(load_robot(path), cell, tracker), spreads)
+
+
+def _weight(robot: RobotModel, model: ModelSpec) -> ArmWeight | None:
+    return _weight_of_file(robot.mjcf_path, model)
+
+
+@functools.lru_cache(maxsize=8)
+def _weight_of_file(path, model: ModelSpec) -> ArmWeight | None:
+    from testbed.robot.robot_model import load_robot
+
+    return ArmWeight.of(model, load_robot(path))

@@ -157,8 +157,7 @@ class PlanningProblem:
 
     @functools.cached_property
     def feasibility(self) -> Feasibility:
-        return Feasibility(self.robot, self.chain, self.constraints, self.scenario.loads_required,
-                        self.scenario.cell, self.scenario.tracker if self.scenario.cell else None)
+        return Feasibility.of(self.scenario, self.chain, self.constraints)
 
     @property
     def loaded(self) -> bool:

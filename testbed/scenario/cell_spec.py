@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from testbed.scenario.tracker import xyz_rotation
-from testbed.setting_values import check_angles_deg, check_real, check_reals, refuse
+from testbed.setting_values import check_angles_deg, check_real, check_reals, is_real, refuse
 from testbed.toml_io import toml_key
 
 
@@ -140,6 +140,9 @@ class CellSpec:
         spheres: Sphere obstacles.
         mjcf: An MJCF file of the user's own fixed geometry (no joints), added to the scene: its
             colliding geoms are obstacles; relative to the TOML file's folder; "" for none.
+        keep_probability: The probability, in [0.5, 1), with which each planned pose must keep
+            C5-C7 in the cell as it will be on the day: the nominal cell moved by the spreads
+            ``[truth]`` states and sagged as the model predicts (:mod:`testbed.cell.margins`).
     """
 
     floor: bool = True
@@ -152,6 +155,7 @@ class CellSpec:
     cylinders: tuple[Cylinder, ...] = ()
     spheres: tuple[Sphere, ...] = ()
     mjcf: str = ""
+    keep_probability: float = 0.99
 
     def __post_init__(self) -> None:
         if not isinstance(self.floor, bool):
@@ -176,6 +180,12 @@ class CellSpec:
                    "give every box, cylinder and sphere a name of its own")
         if not isinstance(self.mjcf, str):
             refuse("[cell] mjcf", self.mjcf, "must be a string", "give a path, or '' for none")
+        p = self.keep_probability
+        if not (is_real(p) and 0.5 <= p < 1.0):
+            refuse("[cell] keep_probability", p, "must be a probability in [0.5, 1)",
+                   "give the probability with which each pose must keep C5-C7 in the real cell, "
+                   "e.g. 0.99 (0.5 keeps them at the predicted sag without margin)")
+        object.__setattr__(self, "keep_probability", float(p))
 
     @property
     def obstacles(self) -> tuple[Box | Cylinder | Sphere, ...]:
