@@ -26,6 +26,7 @@ def test_a_plan_that_keeps_the_cell_passes_with_every_margin(tmp_path, capsys):
     assert "2 poses of kr270.xml in the cell of 'cell' (clearance 20 mm, beam clearance 10 mm" in out
     assert re.search(r"\n    1 +>= \+50 ok +\+\d+\.\d ok +\+17\.8 ok\n", out)
     assert "\n2 of 2 poses keep C5-C7\nnote: rows 2 repeat an earlier pose" in out
+    assert "\n2 of 2 poses keep C5-C7 in the real cell with probability >= 0.99\n" in out
 
 
 def test_failing_poses_are_refused_naming_the_constraint_and_exit_1(tmp_path, capsys):
@@ -35,7 +36,19 @@ def test_failing_poses_are_refused_naming_the_constraint_and_exit_1(tmp_path, ca
     assert re.search(r"\n    2 .* -\d+\.\d FAIL .* refused\n", out)
     assert "\npose 2: C6 line of sight: the beam crosses link_2 collision geom 1" in out
     assert "\npose 3: C5 collision: box 'fixture table' and link_4 collision geom" in out
-    assert out.endswith("1 of 3 poses keep C5-C7; 2 do not (C5: 1, C6: 2, C7: 0)\n")
+    assert "\n1 of 3 poses keep C5-C7; 2 do not (C5: 1, C6: 2, C7: 0)\n" in out
+
+
+def test_a_pose_on_its_nominal_constraint_is_refused_for_the_cell_on_the_day(tmp_path, capsys):
+    """Row 8 of the cell example's plan, made without margins: it keeps C5-C7 in the nominal cell,
+    but its SMR meets the beam 0.1° inside the acceptance, where the registration's 10 mm move the
+    beam by 0.3° (σ): the real cell keeps it with 0.63."""
+    row = "13.371,-48.718,8.811,325.074,48.446,-286.817\n"
+    assert main(["--plan", plan(tmp_path, row), "--scenario", "cell"]) == 1
+    out = capsys.readouterr().out
+    assert "\n1 of 1 poses keep C5-C7\n" in out
+    assert re.search(r"\n    1 .* \+0\.10 \(0\.31\) 0\.63\d\d +0\.63\d\d   short\n", out)
+    assert "0 of 1 poses keep C5-C7 in the real cell with probability >= 0.99; short: pose 1" in out
 
 
 def test_a_users_cell_comes_from_a_configuration(tmp_path, capsys):

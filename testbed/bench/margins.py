@@ -7,7 +7,9 @@ SMR and tracker placed in MuJoCo and sagged by its own statics (:mod:`testbed.tr
 independently of the linearisation the margins come from (:mod:`testbed.cell.margins`). Per pose,
 the probability the planner's side predicts (:meth:`Feasibility.cell_margins`, a lower bound), and
 the share of truths that keep it with its 95 % Clopper-Pearson interval; then the count over all
-pose-truths against ``[cell] keep_probability``.
+pose-truths against ``[cell] keep_probability``. The overall interval takes the pose-truths as
+independent; a truth's registration moves every pose's beam at once, so the true interval is
+somewhat wider.
 """
 
 from __future__ import annotations

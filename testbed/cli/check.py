@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
             result = checker.check(plan.q_rad)
         lines, ok = _report_lines(result, f"{args.plan}", scenario.name, robot.mjcf_path.name), \
             result.feasible.all()
-        margins = Feasibility.of(scenario).cell_margins(plan.q_rad, plan.wrench.force_N)
+        margins = Feasibility.of(scenario).cell_margins(plan.q_rad, plan.wrench.force_N, every_pose=True)
         margin_lines = _margin_lines(margins, scenario.truth)
         ok &= margins.kept.all()
     for line in lines + _plan_notes(plan, robot) + margin_lines:

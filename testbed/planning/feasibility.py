@@ -96,12 +96,14 @@ class Feasibility:
         force = None if force_N is None else np.broadcast_to(force_N, q.shape[:-1] + (3,)).reshape(-1, 3)
         return self.cell_margins(flat, force).kept.reshape(q.shape[:-1])
 
-    def cell_margins(self, q_rad: np.ndarray, force_N: np.ndarray | None = None):
+    def cell_margins(self, q_rad: np.ndarray, force_N: np.ndarray | None = None,
+                     every_pose: bool = False):
         """C5-C7 at configurations (N, n) [rad] under forces (N, 3) [N] (None: unloaded), as the
         arm will stand, sagged as the model predicts (:func:`joint_deflection_rad`), with the
         margins and probabilities of :class:`~testbed.cell.margin_check.MarginCheck` against the
-        scenario's stated spreads; the margins are computed only for the poses that keep C5-C7
-        at the sag (the others' probability is 0)."""
+        scenario's stated spreads. The standard deviations are computed for the poses that keep
+        C5-C7 at the sag (those a planner may keep), or for all with ``every_pose`` (a report);
+        where they are not, they are 0 and the probability of a failing constraint 0."""
         from testbed.cell.cell_check import CellCheck
         from testbed.cell.margin_check import MarginCheck
 
@@ -109,7 +111,7 @@ class Feasibility:
         standing = q + self.joint_deflection_rad(q, force_N)
         check = _checker(self.robot, self.cell, self.tracker).check(standing)
         std = np.zeros((4, len(q)))
-        ok = check.feasible
+        ok = np.ones(len(q), dtype=bool) if every_pose else check.feasible
         if ok.any():
             part = _margins(self.robot, self.cell, self.tracker, self.spreads).evaluate(
                 standing[ok], CellCheck.rows(check, ok), self.cell.keep_probability)
