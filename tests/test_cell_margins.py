@@ -109,3 +109,32 @@ def test_the_keep_probability_is_a_probability_named_in_the_refusal():
                                             r"in \[0.5, 1\)"):
             CellSpec(keep_probability=bad)
     assert CellSpec().keep_probability == 0.99
+
+
+def test_the_penaltys_closed_form_spread_of_the_incidence_is_the_cells(cell):
+    """The descent's narrowed half-angle (testbed.planning.acceptance_margin, from the chain's
+    Jacobian) against the cell's σ of C7 (MuJoCo and shifted copies of the file), at the example's
+    commanded poses: within 3 % (the closed form bounds the lengths' share from above)."""
+    from testbed.cell import CellChecker, CellMargins, CellModel
+    from testbed.estimator.geometric_jacobian import point_jacobian
+    from testbed.planning.acceptance_margin import AcceptanceMargin
+    from testbed.planning.objective import _incidence_cosine
+
+    example, feasibility = cell["example"], cell["feasibility"]
+    tracker = feasibility.tracker
+    margin = AcceptanceMargin.of(KR270, feasibility.spreads, tracker.acceptance_half_angle_deg,
+                                 0.99)
+    axis, head = np.asarray(tracker.smr_axis), tracker.head_mm
+    pose = feasibility.chain.forward(example.q_rad)
+    v, w = point_jacobian(pose, "smr")
+    dg = []
+    cosine = _incidence_cosine(pose, axis, head, v, w, dg)
+    beam_mm = np.linalg.norm(head - pose.point("smr"), axis=-1)
+    closed = np.arccos(margin.cosine_limit(cosine, -dg[-1], beam_mm))
+    closed_std_deg = np.rad2deg(margin.half_angle_rad - closed) / margin.z
+    model = CellModel.of(KR270, cell["scenario"])
+    with CellChecker(model) as checker:
+        exact = CellMargins(model, feasibility.spreads).evaluate(
+            example.q_rad, checker.check(example.q_rad), 0.99).acceptance_std_deg
+    np.testing.assert_allclose(closed_std_deg, exact, rtol=0.03)
+    assert np.all(closed_std_deg >= exact * 0.999)

@@ -36,6 +36,7 @@ from testbed.estimator.geometric_jacobian import point_jacobian
 from testbed.estimator.information import blind_plans, information_condition_number
 from testbed.estimator.observation import observation_matrix, observation_matrix_derivative
 from testbed.estimator.weighting import criterion_sigma_mm, whiten, whitening_at
+from testbed.planning.acceptance_margin import AcceptanceMargin
 from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
 from testbed.robot.wrench import Wrench
 
@@ -71,8 +72,10 @@ class Objective:
         self._acceptance = None  # C7 in a cell: smooth and analytic, so the descent sees it
         if problem.feasibility.has_cell:
             tracker = problem.scenario.tracker
-            self._acceptance = (float(np.cos(np.deg2rad(tracker.acceptance_half_angle_deg))),
-                                np.asarray(tracker.smr_axis), tracker.head_mm)
+            self._acceptance = (AcceptanceMargin.of(
+                problem.robot, problem.feasibility.spreads, tracker.acceptance_half_angle_deg,
+                problem.feasibility.cell.keep_probability), np.asarray(tracker.smr_axis),
+                tracker.head_mm)
         self._box = None
         if c.workspace_box_mm is not None:
             self._box = tuple(np.asarray(b, dtype=float) for b in c.workspace_box_mm)
@@ -259,8 +262,10 @@ class Objective:
                 dg += [v[:, :, axis], -v[:, :, axis]]
                 scales += [_LENGTH_SCALE_MM, _LENGTH_SCALE_MM]
         if self._acceptance is not None:
-            cos_half, axis, head = self._acceptance
-            g.append(cos_half - _incidence_cosine(pose, axis, head, v, w, dg))
+            margin, axis, head = self._acceptance  # the half-angle narrowed by z(p) σ̂
+            cosine = _incidence_cosine(pose, axis, head, v, w, dg)
+            beam_mm = np.linalg.norm(head - smr, axis=-1)
+            g.append(margin.cosine_limit(cosine, -dg[-1], beam_mm) - cosine)
             scales.append(_TILT_SCALE)
         controller = self.problem.robot.controller
         if controller is not None and controller.has_range:  # linear: dg/dq is a constant
