@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
                          f"a --config with a [cell] table")
     plan = PoseSet.read_csv(args.plan, scenario.robot, allow_extra=args.allow_extra_columns)
     feasibility = PlanningProblem(scenario, len(plan)).feasibility
-    predicted = feasibility.cell_margins(plan.q_rad, plan.wrench.force_N)
+    predicted = feasibility.cell_margins(plan.q_rad, plan.wrench.force_N, every_pose=True)
     start = time.perf_counter()
     checks = drawn_cell_checks(plan, scenario, range(args.seed, args.seed + args.truths))
     seconds = time.perf_counter() - start

@@ -28,8 +28,8 @@ from testbed.robot.robot_model import RobotModel
 from testbed.scenario.cell_spec import CellSpec
 from testbed.scenario.scenario_on_robot import ScenarioOnRobot
 from testbed.scenario.tracker import TrackerSpec, xyz_angles
-from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.seeds import streams
+from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.truth.true_robot import TrueRobot
 
 
