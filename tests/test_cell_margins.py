@@ -138,3 +138,25 @@ def test_the_penaltys_closed_form_spread_of_the_incidence_is_the_cells(cell):
             example.q_rad, checker.check(example.q_rad), 0.99).acceptance_std_deg
     np.testing.assert_allclose(closed_std_deg, exact, rtol=0.03)
     assert np.all(closed_std_deg >= exact * 0.999)
+
+
+def test_the_registrations_share_of_c7_is_its_closed_form(cell):
+    """With the registration alone (10 mm per axis, 0.5° about each axis), to first order: the
+    beam of length L turns by σ_r / L, which is the incidence's σ (its component in the plane of
+    beam and axis, over sin θ, is all of it), and the elevation's σ is √(σ_rot² + (σ_r / L)²)."""
+    import dataclasses
+
+    from testbed.cell import CellChecker, CellMargins, CellModel, CellSpreads
+
+    scenario, example = cell["scenario"], cell["example"]
+    tracker = dataclasses.replace(scenario.tracker, elevation_range_deg=(-60.0, 60.0))
+    model = CellModel.build(KR270, scenario.cell, tracker)
+    spreads = CellSpreads(registration_std_mm=10.0, registration_std_rad=float(np.deg2rad(0.5)))
+    with CellChecker(model) as checker:
+        margins = CellMargins(model, spreads).evaluate(example.q_rad,
+                                                       checker.check(example.q_rad), 0.99)
+    pose = cell["feasibility"].chain.forward(example.q_rad)
+    turn_deg = np.rad2deg(10.0 / np.linalg.norm(tracker.head_mm - pose.point("smr"), axis=1))
+    # each error is taken at one σ, not infinitesimally: second order, (σ_r / L) / tan θ ~ 0.5 %
+    np.testing.assert_allclose(margins.acceptance_std_deg, turn_deg, rtol=1e-2)
+    np.testing.assert_allclose(margins.elevation_std_deg, np.hypot(0.5, turn_deg), rtol=1e-2)
