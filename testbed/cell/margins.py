@@ -50,6 +50,7 @@ from testbed.robot.robot_model import SMR_SITE, RobotModel
 from testbed.scenario.truth_spec import TruthSpec
 
 _TRACKER_GEOMS = (f"{PREFIX}tracker head", f"{PREFIX}tracker tripod")  # they stand with the head
+_CHUNK_POSES = 512  # poses per pass: the shifted copies' frames of a pass stay a few MB
 _DISTANCE_RANGE_M = 1.0  # mj_geomDistance's search range: beyond every pair CellCheck names
 _TINY = 1e-12
 
@@ -136,14 +137,21 @@ class CellMargins:
         if q.ndim != 2 or q.shape[1] != n or len(q) != len(check):
             raise InputError(f"the poses of a margin check must be the {len(check)} checked ones "
                              f"of shape (N, {n}), got shape {q.shape}")
+        std = np.zeros((4, len(q)))
+        for start in range(0, len(q), _CHUNK_POSES):
+            rows = np.arange(start, min(start + _CHUNK_POSES, len(q)))
+            std[:, rows] = self._std(q[rows], check.rows(rows))
+        return MarginCheck(check, *std, float(keep_probability))
+
+    def _std(self, q: np.ndarray, check: CellCheck):
+        """σ of C5 [mm], C6 [mm], C7's acceptance and elevation [deg] at each pose, shape (4, N)."""
         nominal = self._nominal_pass(q, check)
         moves = self._moves(q, nominal)
         pair = check.collision_pair
         c5 = self._distance_std(pair[:, 0], pair[:, 1], nominal["c5"], nominal, moves)
         c6 = self._distance_std(np.full(len(q), self.cell.beam_geom), check.sight_blocker,
                                 nominal["c6"], nominal, moves, beam=True)
-        c7, elevation = self._angle_std(nominal, moves)
-        return MarginCheck(check, c5, c6, c7, elevation, float(keep_probability))
+        return (c5, c6, *self._angle_std(nominal, moves))
 
     # -- passes over the poses -------------------------------------------------------------------
 
