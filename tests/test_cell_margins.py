@@ -103,12 +103,21 @@ def test_poses_planned_with_margins_keep_the_cell_in_the_drawn_truths(cell):
     assert unmargined > 0.1 * TRUTHS * len(cell["example"])
 
 
-def test_the_keep_probability_is_a_probability_named_in_the_refusal():
+def test_the_keep_probability_is_a_probability_named_in_the_refusal(tmp_path):
+    from testbed.campaign.config import load_config
+    from testbed.errors import InputError
+
+    refusal = r"\[cell\] keep_probability = .* must be a probability in \[0.5, 1\); give the"
     for bad in (1.0, 0.4, "0.99", float("nan")):
-        with pytest.raises(Exception, match=r"\[cell\] keep_probability = .* must be a probability "
-                                            r"in \[0.5, 1\)"):
+        with pytest.raises(InputError, match=refusal):
             CellSpec(keep_probability=bad)
     assert CellSpec().keep_probability == 0.99
+    config = tmp_path / "c.toml"
+    config.write_text("[scenario]\nname = 'cell'\n[cell]\nkeep_probability = 1.2\n")
+    with pytest.raises(InputError, match=f"{config}: " + refusal):
+        load_config(config)
+    config.write_text("[scenario]\nname = 'cell'\n[cell]\nkeep_probability = 0.95\n")
+    assert load_config(config).resolved().cell.keep_probability == 0.95
 
 
 def test_the_penaltys_closed_form_spread_of_the_incidence_is_the_cells(cell):

@@ -184,7 +184,7 @@ class CellSpec:
         if not (is_real(p) and 0.5 <= p < 1.0):
             refuse("[cell] keep_probability", p, "must be a probability in [0.5, 1)",
                    "give the probability with which each pose must keep C5-C7 in the real cell, "
-                   "e.g. 0.99 (0.5 keeps them at the predicted sag without margin)")
+                   "e.g. 0.99 (docs/cell.md, \"Margins\")")
         object.__setattr__(self, "keep_probability", float(p))
 
     @property
