@@ -22,6 +22,12 @@ with the cell's clearance and floor) takes its place, with C6 (the tracker sees 
 asks MuJoCo about the poses that pass C1-C4, so the analytic constraints screen first and MuJoCo
 sees only the candidates.
 
+In a cell, C5-C7 are kept for the cell as it will be on the day (docs/cell.md, "Margins"): each
+pose is checked where the arm will stand, sagged under its load and weight as the estimator's
+model predicts (:mod:`testbed.estimator.joint_deflection`), and kept only where the probability
+that the real cell keeps its constraints, from the spreads ``[truth]`` states
+(:mod:`testbed.cell.margins`), reaches ``[cell] keep_probability``.
+
 The sampler draws poses a controller takes: its angles rounded to the controller's resolution
 (:meth:`~testbed.robot.robot_model.RobotModel.round_to_controller`), and checks them as rounded.
 """
