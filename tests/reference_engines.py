@@ -22,7 +22,7 @@ def every_geometric_parameter(robot):
     """The full list ``geometric`` and the tool body's shifts: every parameter of the robot's
     geometry (not a compliance, nor the base frame's placement in a tracker's frame)."""
     return robot.parameter_set([s.name for s in robot.parameters.specs
-                                if s.kind not in ("compliance", "frame")])
+                                if s.kind not in ("compliance", "mass", "frame")])
 
 
 def mujoco_points(model, q_rad):

@@ -121,7 +121,7 @@ def test_observation_matrix_derivative_matches_finite_differences_in_the_joints(
 
 def test_estimator_jacobian_at_a_deviated_loaded_model_matches_central_differences(arm, arm_chain,
                                                                                    rng):
-    params = arm.parameter_set([s.name for s in arm.parameters.specs])
+    params = arm.parameter_set([s.name for s in arm.parameters.specs if s.kind != "mass"])
     geometric = _deviation(arm, rng, params.geometric)
     x = np.concatenate([geometric.values, arm.compliance_rad_per_Nm])
     q = arm.random_configurations(rng, 4)
@@ -132,7 +132,8 @@ def test_estimator_jacobian_at_a_deviated_loaded_model_matches_central_differenc
 
 
 def test_estimator_with_the_truths_parameters_reproduces_the_simulated_robot(arm, arm_chain, rng):
-    params = arm.parameter_set([s.name for s in arm.parameters.specs if s.kind != "frame"])
+    params = arm.parameter_set([s.name for s in arm.parameters.specs
+                                if s.kind not in ("frame", "mass")])  # weightless: no masses
     deviation = _deviation(arm, rng, params.geometric)
     truth = TrueRobot(deviation, arm.compliance_rad_per_Nm)
     q = arm.random_configurations(rng, 20)

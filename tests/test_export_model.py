@@ -55,7 +55,8 @@ def _every_kind(robot, tmp_path, seed: int):
     tracker's frame, with the arm's weight: placements, rotations, zero offsets, the targets,
     the base's placement and every joint's compliance."""
     rng = np.random.default_rng(seed)
-    params = robot.parameter_set([spec.name for spec in robot.parameters.specs])
+    params = robot.parameter_set([spec.name for spec in robot.parameters.specs
+                                  if spec.kind != "mass"])
     scale = {"length": 3.0, "rotation": 2e-3, "offset": 2e-3, "frame": 5.0, "compliance": 0.0}
     values = np.array([rng.normal(0, scale[s.kind]) * (1e-3 if s.kind == "frame" and "rot" in s.name
                                                         else 1.0) for s in params.specs])

@@ -34,12 +34,18 @@ def arm(request, tmp_path_factory):
     return load_robot(ASSET_ARMS[request.param])
 
 
+MASS_SCALE = 1.1  # the truth's links and tool weigh this times the file's masses
+
+
 def _values(arm, rng, params):
-    """Lengths N(0, 0.5 mm), angles N(0, 1 mrad), the file's compliances."""
+    """Lengths N(0, 0.5 mm), angles N(0, 1 mrad), the file's compliances, and each k_mass of
+    masses ``MASS_SCALE`` times the file's: k (s - 1)."""
     out = []
     for spec in params.specs:
         if spec.kind == "compliance":
             out.append(arm.compliance_rad_per_Nm[spec.index])
+        elif spec.kind == "mass":
+            out.append(arm.compliance_rad_per_Nm[spec.index] * (MASS_SCALE - 1.0))
         else:
             out.append(rng.normal(0, 0.5 if spec.unit == "mm" else 1e-3))
     return np.array(out)
@@ -58,6 +64,8 @@ def _loads(arm, rng, n):
 
 
 def test_estimator_with_the_truths_parameters_reproduces_the_truth_under_its_weight(arm, rng):
+    """The truth's links and tool weigh ``MASS_SCALE`` times the file's masses: the model with
+    the nominal masses and each k_mass = k (s - 1) sags as MuJoCo's truth does."""
     params = arm.parameter_set([s.name for s in arm.parameters.specs if s.kind != "frame"])
     x = _values(arm, rng, params)
     geometric = params.geometric
@@ -65,16 +73,20 @@ def test_estimator_with_the_truths_parameters_reproduces_the_truth_under_its_wei
     truth = TrueRobot(deviation, arm.compliance_rad_per_Nm, gravity=True)
     q = arm.random_configurations(rng, 20)
     experiments = PoseSet(q, _loads(arm, rng, 20))
-    simulated = SimulatedRobot.with_cell_loads(truth, arm)
+    simulated = SimulatedRobot.with_cell_loads(truth, arm, mass_scale=MASS_SCALE)
     measured = simulated.smr_positions_mm(experiments)
     chain = SerialChain.from_robot(arm)
     weighed = EstimatorModel(chain, params, weight=ArmWeight.nominal(arm))
-    weightless = EstimatorModel(chain, params)
+    springs = ~params.mask("mass")
+    weightless = EstimatorModel(chain, params.geometric.names + params.compliances.names)
+    nominal_masses = x * springs  # k_mass = 0: the file's masses
     np.testing.assert_allclose(weighed.predict_mm(x, q, experiments.wrench), measured, rtol=0,
                                atol=1e-8)
-    sag = weighed.predict_mm(x, q, experiments.wrench) - weightless.predict_mm(x, q,
-                                                                               experiments.wrench)
+    predicted = weighed.predict_mm(nominal_masses, q, experiments.wrench)
+    sag = predicted - weightless.predict_mm(x[springs], q, experiments.wrench)
     assert np.abs(sag).max() > 0.05  # the weight moves the SMR by far more than the tolerance
+    # and the masses' 10 % by a tenth of the sag, far more than the tolerance too
+    assert np.abs(measured - predicted).max() > 0.05 * np.abs(sag).max()
     assert np.any(simulated.model.jnt_stiffness) == (arm.mjcf_path.name == "kr270.xml")
 
 

@@ -17,7 +17,14 @@ experiment's wrench already gives.
 
 The compliance columns of B gain A(q, weight) = [v_j τ_w,j] (:meth:`ArmWeight.observation_columns`),
 so that B(q, w) = B_load(q, w) + A_w(q): for the planners, whose load is F times a unit wrench u,
-B(q, F) = [J, F A(q, u) + A_w(q)] and dB/dF = [0, A(q, u)].
+B(q, F) = [J, F A(q, u) + A_w(q), G(q)] and dB/dF = [0, A(q, u), 0].
+
+The masses need not be right. Gravity is linear in them, so masses s times the nominal ones hold
+s g, and joint j's spring deflects by k_j (Jᵀw + τ_c - g)_j - k_j (s - 1) g_j: the data see the
+product ``j.k_mass`` = k_j (s - 1) (kind ``mass``, :mod:`testbed.robot.parameter_names`), whose
+column G(q) = [-v_j g_j] is linear and known at nominal, so the criterion and the planners see
+it as they see a compliance's. External loads do not scale with the masses: they tell k_j from
+k_j (s - 1).
 """
 
 from __future__ import annotations
@@ -75,35 +82,47 @@ class ArmWeight:
             d = d + self.compensator.joint_torques_derivative(pose.joint_values)
         return d
 
+    def gravity_torques_Nm(self, pose: ChainPose) -> np.ndarray:
+        """-g: the links' and the tool's weight on the joints at the pose (the part of τ_w a
+        mass error scales), shape (..., n), in [N*m] ([N])."""
+        return -self.gravity.holding_torques_Nm(pose)
+
+    def gravity_torques_derivative(self, pose: ChainPose) -> np.ndarray:
+        """∂(-g)/∂q, shape (..., n, n), entry [..., j, k] = ∂(-g_j)/∂q_k, in [N*m/rad]."""
+        return -self.gravity.holding_torques_derivative(pose)
+
     def torque_change(self, pose: ChainPose, spec) -> np.ndarray:
         """∂τ_w/∂x of a geometric parameter at fixed joint values, shape (..., n): the weight's
         lever arms change with the placements (the compensator acts on a joint value alone)."""
         return -self.gravity.holding_torques_change(pose, spec)
 
     def observation_columns(self, pose: ChainPose, parameters, point: str = "smr") -> np.ndarray:
-        """What the weight adds to B: v_j τ_w,j in the compliance columns, 0 in the geometric
-        ones, shape (..., 3, p), in [mm per rad/(N*m)]."""
+        """What the weight adds to B: v_j τ_w,j in the compliance columns, -v_j g_j in the
+        ``k_mass`` ones, 0 in the geometric ones, shape (..., 3, p), in [mm per rad/(N*m)]."""
         params = pose.chain.parameters.parameter_set(parameters)
         v, _ = point_jacobian(pose, point)
-        tau = self.torques_Nm(pose)
+        torques = {"compliance": self.torques_Nm(pose), "mass": self.gravity_torques_Nm(pose)}
         out = np.zeros(v.shape[:-2] + (3, len(params)))
         for col, spec in enumerate(params.specs):
-            if spec.kind == "compliance":
-                out[..., col] = v[..., spec.index, :] * tau[..., spec.index, None]
+            if spec.kind in torques:
+                out[..., col] = v[..., spec.index, :] * torques[spec.kind][..., spec.index, None]
         return out
 
     def observation_columns_derivative(self, pose: ChainPose, parameters,
                                        point: str = "smr") -> np.ndarray:
         """d(:meth:`observation_columns`)/dq, shape (..., n, 3, p): entry [..., k, :, c] is
-        ∂(v_j τ_w,j)/∂q_k = (∂v_j/∂q_k) τ_w,j + v_j ∂τ_w,j/∂q_k for column c of compliance j."""
+        ∂(v_j τ_w,j)/∂q_k = (∂v_j/∂q_k) τ_w,j + v_j ∂τ_w,j/∂q_k for column c of compliance j,
+        and the same with -g_j for a ``k_mass``."""
         params = pose.chain.parameters.parameter_set(parameters)
         v, _ = point_jacobian(pose, point)
         dv, _ = point_jacobian_derivative(pose, point)  # [..., k, j, :]
-        tau, dtau = self.torques_Nm(pose), self.torques_derivative(pose)  # dtau[..., j, k]
+        # the torque of each kind and its derivative, dtau[..., j, k] = ∂τ_j/∂q_k
+        torques = {"compliance": (self.torques_Nm(pose), self.torques_derivative(pose)),
+                   "mass": (self.gravity_torques_Nm(pose), self.gravity_torques_derivative(pose))}
         out = np.zeros(dv.shape[:-2] + (3, len(params)))
         for col, spec in enumerate(params.specs):
-            if spec.kind == "compliance":
-                j = spec.index
+            if spec.kind in torques:
+                j, (tau, dtau) = spec.index, torques[spec.kind]
                 out[..., col] = (dv[..., :, j, :] * tau[..., j, None, None]
                                  + v[..., None, j, :] * dtau[..., j, :, None])
         return out

@@ -19,8 +19,14 @@ the chain's targets: a tool with several SMRs, docs/robot.md "Several targets"):
 acts on that target, and its position and Jacobian are that target's, the rows of each target
 evaluated together.
 
-Parameters outside the identified set are held at nominal: a geometric deviation of 0 and a
-compliance of 0 (a rigid joint). The identified compliances are the only springs of the model.
+Parameters outside the identified set are held at nominal: a geometric deviation of 0, a
+compliance of 0 (a rigid joint) and a ``k_mass`` of 0 (the nominal masses). The identified
+compliances are the only springs of the model; a joint's ``k_mass`` (the weight's sag beyond the
+nominal masses', :mod:`~testbed.estimator.arm_weight`) adds δ_j = k_mass,j (-g_j) to its answer,
+
+    δ = k ⊙ τ(q_e, w) + k_mass ⊙ (-g(q_e)),
+
+so masses s times the nominal ones are the truth with k_mass = k (s - 1).
 
 Everything is batched: values of shape (..., p) broadcast against configurations (..., n) and
 wrenches (...,), e.g. (T, 1, p) estimates of T Monte-Carlo trials against a plan of m experiments.
@@ -88,6 +94,11 @@ class EstimatorModel:
         object.__setattr__(self, "parameters", self.chain.parameters.parameter_set(self.parameters))
         if self.frame is None:
             object.__setattr__(self, "frame", MeasurementFrame.base())
+        if self.weight is None and len(self.parameters.masses):
+            raise ParameterError(
+                f"the parameters {', '.join(self.parameters.masses.names)} say how the arm's "
+                f"weight sags the joints beyond the nominal masses, but the model carries no "
+                f"weight: give it the arm's weight ([model] gravity = true), or drop them")
 
     def predict_mm(self, values, q_rad, wrench: Wrench | None = None,
                    target: np.ndarray | None = None) -> np.ndarray:
@@ -119,9 +130,11 @@ class EstimatorModel:
           the joints before it (it moves their lever arm) and 0 after it.
 
         With the arm's weight, ∂τ/∂q gains ∂(τ_c - g)/∂q and ∂τ/∂x the weight's change of lever
-        arms (:meth:`ArmWeight.torque_change`). Without springs (K = 0) S = I and this is the
-        observation matrix B at the deviated pose (with the weight's torques in its compliance
-        columns).
+        arms (:meth:`ArmWeight.torque_change`). With ``k_mass`` the springs' answer δ gains
+        k_mass ⊙ (-g): S = (I - ∂δ/∂q)⁻¹ with ∂δ/∂q = K ∂τ/∂q - K_mass ∂g/∂q, a ``k_mass,j`` has
+        the column (P_q S)_j (-g_j), and the weight's change of lever arms enters through
+        K + K_mass. Without springs (K = K_mass = 0) S = I and this is the observation matrix B at
+        the deviated pose (with the weight's torques in its compliance and ``k_mass`` columns).
         """
         return self._evaluate(values, q_rad, wrench, jacobian=True, target=target)
 
@@ -152,8 +165,8 @@ class EstimatorModel:
             part = slice(start, start + self.chunk)
             for rows, point in self._points(None if target is None else target[part]):
                 sub = part if target is None else np.arange(n)[part][rows]
-                pose, tau, k, load = self._equilibrium(values[sub], q[sub], w[sub], point)
-                sub_jac = self._jacobian(pose, tau, k, load, point) if jacobian else None
+                pose, tau, k, k_mass, load = self._equilibrium(values[sub], q[sub], w[sub], point)
+                sub_jac = self._jacobian(pose, tau, k, k_mass, load, point) if jacobian else None
                 positions[sub], sub_jac = apply_frame(self.frame, self.parameters, values[sub],
                                                       pose.point(point), sub_jac)
                 if jacobian:
@@ -169,39 +182,50 @@ class EstimatorModel:
         return [(target == t, self.chain.targets[t]) for t in np.unique(target).tolist()]
 
     def _equilibrium(self, values, q, w, point):
-        """Solve the joint statics for flat batches; returns the pose, τ, the n k and the load."""
+        """Solve the joint statics for flat batches; returns the pose, τ, the n k, the n
+        ``k_mass`` and the load."""
         params = self.parameters
         deviation = None
-        if len(params.geometric):
-            deviation = Deviation(params.geometric, values[:, ~params.mask("compliance")])
-        k = np.zeros(q.shape)
+        geometric = params.geometric_mask
+        if geometric.any():
+            deviation = Deviation(params.geometric, values[:, geometric])
+        k, k_mass = np.zeros(q.shape), np.zeros(q.shape)
         for col, spec in enumerate(params.specs):
             if spec.kind == "compliance":
                 k[:, spec.index] = values[:, col]
+            elif spec.kind == "mass":
+                k_mass[:, spec.index] = values[:, col]
         load = Wrench.from_array(w)
         delta = np.zeros_like(q)
         pose = self.chain.forward(q, deviation)
-        if not np.any(k) or (load.is_zero and self.weight is None):
-            return pose, self._torques(pose, load, point), k, load
+        if not (np.any(k) or np.any(k_mass)) or (load.is_zero and self.weight is None):
+            return pose, self._torques(pose, load, point), k, k_mass, load
         for _ in range(_MAX_SWEEPS):
-            new = k * self._torques(pose, load, point)
+            new = self._deflection(pose, load, point, k, k_mass)
             change = np.max(np.abs(new - delta))
             delta = new
             pose = self.chain.forward(q + delta, deviation)
             if change < _TOLERANCE_RAD:
-                return pose, self._torques(pose, load, point), k, load
+                return pose, self._torques(pose, load, point), k, k_mass, load
         raise ConvergenceError(
             f"the joint statics did not converge in {_MAX_SWEEPS} sweeps (last change {change:.2e} "
             f"rad): the compliances {k.max():.3g} rad/(N*m) times the load are too large for a "
             f"stable equilibrium; check the compliance values (µrad/(N*m) are 1e-6) and the loads"
         )
 
+    def _deflection(self, pose: ChainPose, load: Wrench, point: str, k, k_mass) -> np.ndarray:
+        """δ = k ⊙ τ + k_mass ⊙ (-g): the springs' answer to the torques at the pose."""
+        delta = k * self._torques(pose, load, point)
+        if self.weight is not None and np.any(k_mass):
+            delta = delta + k_mass * self.weight.gravity_torques_Nm(pose)
+        return delta
+
     def _torques(self, pose: ChainPose, load: Wrench, point: str) -> np.ndarray:
         """τ the springs hold: Jᵀw at the point, and the weight's τ_c - g when the model has it."""
         tau = joint_torques_Nm(pose, load, point)
         return tau if self.weight is None else tau + self.weight.torques_Nm(pose)
 
-    def _jacobian(self, pose: ChainPose, tau, k, load: Wrench, point: str):
+    def _jacobian(self, pose: ChainPose, tau, k, k_mass, load: Wrench, point: str):
         params = self.parameters
         if self.weight is None and (not np.any(k) or load.is_zero):
             return observation_matrix(pose, load, params, point)
@@ -212,17 +236,24 @@ class EstimatorModel:
         # dtau[n, k, j] = ∂τ_j/∂q_k (forces in N on lever arms in mm: /1000 for N*m)
         dtau = (np.einsum("nkjc,nc->nkj", dv, force) / 1000.0
                 + np.einsum("nkjc,nc->nkj", dw, moment))
+        weight_torque = None  # -g, the part of the weight the k_mass answer
         if self.weight is not None:
             dtau = dtau + np.swapaxes(self.weight.torques_derivative(pose), -1, -2)
-        system = np.eye(n_joints) - k[:, :, None] * np.swapaxes(dtau, -1, -2)  # I - K ∂τ/∂q
-        # G = P_q S, from Sᵀ P_qᵀ = Gᵀ: solve (I - K ∂τ/∂q)ᵀ Gᵀ = P_qᵀ = v
+            weight_torque = self.weight.gravity_torques_Nm(pose)
+        system = np.eye(n_joints) - k[:, :, None] * np.swapaxes(dtau, -1, -2)  # I - ∂δ/∂q
+        if weight_torque is not None and np.any(k_mass):
+            system = system - k_mass[:, :, None] * self.weight.gravity_torques_derivative(pose)
+        # G = P_q S, from Sᵀ P_qᵀ = Gᵀ: solve (I - ∂δ/∂q)ᵀ Gᵀ = P_qᵀ = v
         g = np.swapaxes(np.linalg.solve(np.swapaxes(system, -1, -2), v), -1, -2)  # (n, 3, n_joints)
-        direct = geometric_jacobian(pose, params.geometric, point) if len(params.geometric) \
-            else None
+        geometric = params.geometric
+        direct = geometric_jacobian(pose, geometric, point) if len(geometric) else None
         columns, geometric_col = [], 0
         for spec in params.specs:
             if spec.kind == "compliance":
                 columns.append(g[:, :, spec.index] * tau[:, spec.index, None])
+                continue
+            if spec.kind == "mass":
+                columns.append(g[:, :, spec.index] * weight_torque[:, spec.index, None])
                 continue
             if spec.kind == "offset":
                 # an offset moves the joint itself: the springs answer as to any joint motion
@@ -230,9 +261,11 @@ class EstimatorModel:
                 columns.append(g[:, :, spec.index] if scale == 1.0 else g[:, :, spec.index] / scale)
             else:
                 dtau_dx = _torque_change(pose, spec, direct[:, :, geometric_col], v, omega, load)
+                ddelta_dx = k * dtau_dx
                 if self.weight is not None:
-                    dtau_dx = dtau_dx + self.weight.torque_change(pose, spec)
-                columns.append(direct[:, :, geometric_col] + np.einsum("nij,nj->ni", g, k * dtau_dx))
+                    change = self.weight.torque_change(pose, spec)  # the weight's: -∂g/∂x
+                    ddelta_dx = ddelta_dx + (k + k_mass) * change
+                columns.append(direct[:, :, geometric_col] + np.einsum("nij,nj->ni", g, ddelta_dx))
             geometric_col += 1
         return np.stack(columns, axis=-1)
 

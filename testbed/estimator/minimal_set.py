@@ -45,7 +45,9 @@ SET_SEED = 12  # its seed, fixed: the set of a robot file is one answer, not a d
 # the arm against gravity, so the sag tells them apart by k·tilt. The registration's, which every
 # tracker has (0.5° in docs/cell.md), is kept: with the joint's kept instead, a 0.5° registration
 # error would leave 0.04-0.09 mm unmodelled on the four arms of assets/ (tests/test_exact_recovery.py).
-_PREFERENCE = {"offset": 0, "length": 1, "frame": 1.5, "rotation": 2, "compliance": 4}
+# A k_mass (the weight's sag beyond the nominal masses) comes last: where the data cannot tell it
+# from a compliance, the compliance is kept and the masses are held nominal.
+_PREFERENCE = {"offset": 0, "length": 1, "frame": 1.5, "rotation": 2, "compliance": 4, "mass": 5}
 _AXIS = "xyz"
 _STILL_DEG = 1.0  # a joint whose measured values span less has not moved, for the fix's advice
 _SETS: dict[tuple, MinimalSet] = {}  # minimal_of's answers by robot file hash and selection
@@ -161,10 +163,11 @@ def identifiable_set(robot: RobotModel, geometric: bool, compliances: bool,
     return minimal_of(robot, robot.parameter_set(selection), max_force_N, weight).identifiable
 
 
-def candidates(geometric: bool, compliances: bool, frames: bool) -> str:
-    """The selection :func:`identifiable_set` reduces for a scenario's intent."""
+def candidates(geometric: bool, compliances: bool, frames: bool, masses: bool = False) -> str:
+    """The selection :func:`identifiable_set` reduces for a scenario's intent; ``masses`` adds
+    the ``k_mass`` of its compliances (the family ``mass``)."""
     return "+".join([_KNOWN_FREE] * geometric + ["smr+base_frame"] * frames
-                    + ["compliances"] * compliances)
+                    + ["compliances"] * compliances + ["mass"] * (masses and compliances))
 
 
 def minimal_of(robot: RobotModel, params: ParameterSet, max_force_N: float = 0.0,
@@ -254,5 +257,7 @@ def what_it_moves(spec: ParameterSpec, robot: RobotModel) -> str:
                 f"(perpendicular to the joint)")
     if spec.kind == "offset":
         return f"zero offset of joint {joint} (true value = commanded + offset)"
-
+    if spec.kind == "mass":
+        return (f"joint {joint}'s sag under the links' and tool's weight beyond its compliance "
+                f"times the nominal gravity torque (compliance times the masses' error)")
     return f"compliance of joint {joint}'s spring (deflection per joint torque)"

@@ -20,6 +20,7 @@ from testbed.scenario import scaling
 from testbed.scenario.consistency import (
     check_compliances_loaded,
     check_loads_allowed,
+    check_masses_weighed,
     check_rating,
     check_test_conditions,
 )
@@ -92,6 +93,7 @@ def _parameters(scenario: Scenario, robot: RobotModel, max_force_N: float,
     too, loaded or not: unloaded measurements identify them.
     """
     own, intent = read_selection("[scenario] parameters", scenario.parameters, robot)
+    check_masses_weighed(intent if own is None else own, scenario.parameters, weight is not None)
     if own is not None and not scenario.minimal_set:
         return own, None
     if own is not None:
@@ -165,6 +167,10 @@ def _truth(scenario: Scenario, truth: TruthSpec, robot: RobotModel) -> TruthSpec
             refuse("[truth] deviating", truth.deviating,
                    f"lists compliances ({', '.join(deviating.compliances.names)})",
                    "set the true compliances with compliances_rad_per_Nm instead")
+        if deviating.mask("mass").any():
+            refuse("[truth] deviating", truth.deviating,
+                   f"lists the masses' sag ({', '.join(deviating.masses.names)})",
+                   "set the true masses with [truth] mass_scale instead")
         return truth
     deviating = identifiable_set(robot, geometric=True, compliances=False)
     return dataclasses.replace(truth, deviating="+".join(deviating.names))

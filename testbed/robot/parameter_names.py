@@ -16,6 +16,12 @@ named ``smr_<name>`` in the file's order), the generic names are:
 - ``j2.offset_rad`` (``j2.offset_mm`` for a slide): the joint's zero offset; the true joint value is
   the commanded one plus the offset;
 - ``j2.k``: the joint's compliance, in [rad/(N*m)] (a slide's in [m/N]) (Wu et al. eq. 6);
+- ``j2.k_mass`` (kind ``mass``): what the joint's sag under the links' and the tool's weight
+  shows beyond ``j2.k`` with the model's nominal masses, in [rad/(N*m)] ([m/N]): the joint deflects
+  by ``-j2.k_mass * g_2`` more, g the nominal gravity torque it holds. Masses ``s`` times the
+  nominal ones give ``j2.k_mass = j2.k * (s - 1)``: the product of compliance and mass error that
+  position data see (gravity is linear in the masses, the sag is the compliance times it), kept
+  apart from ``j2.k`` by the external loads, which do not scale with the masses;
 - ``base.x_mm`` ``base.y_mm`` ``base.z_mm`` ``base.rot_x_rad`` ``base.rot_y_rad``
   ``base.rot_z_rad`` (kind ``frame``, every robot): the robot base frame's placement in its nominal
   placement, as the tracker sees it: a base-frame point p is at Rx(a) Ry(b) Rz(c) p + (x, y, z) in
@@ -39,7 +45,7 @@ import numpy as np
 
 from testbed.errors import ParameterError
 
-KINDS = ("length", "rotation", "offset", "frame", "compliance")  # the order of kinds in every space
+KINDS = ("length", "rotation", "offset", "frame", "compliance", "mass")  # the order of kinds in every space
 FRAME_NAMES = ("base.x_mm", "base.y_mm", "base.z_mm", "base.rot_x_rad", "base.rot_y_rad",
                "base.rot_z_rad")
 _AXIS_NAMES = "xyz"
@@ -52,7 +58,8 @@ class ParameterSpec:
     Attributes:
         name: The name printed and written: the model's alias if it has one, else ``generic``.
         generic: The name derived from the kinematic tree, e.g. ``"j3.x_mm"``.
-        kind: ``"length"``, ``"rotation"``, ``"offset"`` or ``"compliance"``.
+        kind: ``"length"``, ``"rotation"``, ``"offset"``, ``"frame"``, ``"compliance"`` or
+            ``"mass"``.
         unit: Unit of its value at every boundary.
         index: For a length, the placement it shifts (0 … n-1 joints, n the tool body, n+1 … the
             target sites, ``smr`` first);
@@ -149,15 +156,16 @@ def _generic_specs(prismatic, rotation_names, has_tool: bool,
         specs.append(ParameterSpec(name, name, "offset", unit, j))
     specs += [ParameterSpec(name, name, "frame", name.rsplit("_", 1)[1], -1, c)
               for c, name in enumerate(FRAME_NAMES)]
-    for j, slide in enumerate(prismatic):
-        specs.append(ParameterSpec(f"j{j + 1}.k", f"j{j + 1}.k", "compliance",
-                                   "m/N" if slide else "rad/(N*m)", j))
+    for kind, suffix in (("compliance", "k"), ("mass", "k_mass")):
+        specs += [ParameterSpec(f"j{j + 1}.{suffix}", f"j{j + 1}.{suffix}", kind,
+                                "m/N" if slide else "rad/(N*m)", j)
+                  for j, slide in enumerate(prismatic)]
     return specs
 
 
 def _named(spec: ParameterSpec, alias: str | None) -> ParameterSpec:
     name = alias or spec.generic
-    label = name if spec.kind == "compliance" or alias is None else "Δ" + _greek(name)
+    label = name if spec.kind in ("compliance", "mass") or alias is None else "Δ" + _greek(name)
     return ParameterSpec(name, spec.generic, spec.kind, spec.unit, spec.index, spec.axis, label)
 
 

@@ -3,10 +3,14 @@ ordered sets drawn from it (the columns of an observation matrix).
 
 What the parameters are and how they are named is :mod:`testbed.robot.parameter_names`. Generic
 named sets exist for every robot: ``geometric`` (every joint placement, zero offset and the SMR: the
-full list for identifiability analysis), ``placements``, ``offsets``, ``smr``, ``compliances``, and
-``base_frame`` (the base frame's placement as a tracker in its own frame sees it); a
-model file adds its own (the KR 270's ``paper9``, ``geometric12``, ``elastostatic5``,
-``elastostatic6``). A selection is a named set, a ``+``-union of sets and names, or a list of names.
+full list for identifiability analysis), ``placements``, ``offsets``, ``smr``, ``compliances``,
+``masses`` (every joint's ``k_mass``) and ``base_frame`` (the base frame's placement as a tracker
+in its own frame sees it); a model file adds its own (the KR 270's ``paper9``, ``geometric12``,
+``elastostatic5``, ``elastostatic6``). A selection is a named set, a ``+``-union of sets and
+names, or a list of names.
+In a union, the family ``mass`` stands for the ``k_mass`` of every compliance the union selects:
+``paper9+elastostatic5+mass`` identifies how the weight's sag differs from the nominal masses' at
+the joints whose springs are identified (a rigid joint does not sag, whatever the masses).
 """
 
 from __future__ import annotations
@@ -26,7 +30,10 @@ from testbed.robot.parameter_names import (
     name_specs,
 )
 
-__all__ = ["ParameterSet", "ParameterSpace"]
+__all__ = ["MASS_FAMILY", "ParameterSet", "ParameterSpace"]
+
+MASS_FAMILY = "mass"  # in a union: the k_mass of every compliance it selects
+_STATICS = ("compliance", "mass")  # the kinds of the joint statics, not of the geometry
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +127,7 @@ class ParameterSpace:
     def named_geometry(self) -> tuple[str, ...]:
         """The geometric parameters the model file names (its aliases, the KR 270's twelve), or
         the full list ``geometric`` when it names none: what a truth file always lists."""
-        named = tuple(s.name for s in self.specs if s.kind not in ("compliance", "frame")
+        named = tuple(s.name for s in self.specs if s.kind not in ("compliance", "mass", "frame")
                       and s.name != s.generic)
         return named or self.named_sets["geometric"]
 
@@ -146,7 +153,10 @@ class ParameterSpace:
                 )
             return selection
         if isinstance(selection, str):
-            names = [name for part in selection.split("+") for name in self._expand(part.strip())]
+            parts = [part.strip() for part in selection.split("+")]
+            names = [name for part in parts if part != MASS_FAMILY for name in self._expand(part)]
+            if MASS_FAMILY in parts:
+                names += self._mass_family(names, selection)
         else:
             names = [self.canonical_name(n) for n in selection]
         if len(set(names)) != len(names):
@@ -155,6 +165,18 @@ class ParameterSpace:
             raise ParameterError("a parameter set needs at least one parameter")
         order = sorted(self._lookup[n] for n in names)
         return ParameterSet(tuple(self.specs[i] for i in order), self)
+
+    def _mass_family(self, names: list[str], selection: str) -> list[str]:
+        """The ``k_mass`` of every compliance among ``names``: the family ``mass`` of a union."""
+        joints = [spec.index for spec in self.specs if spec.kind == "compliance"
+                  and spec.name in names]
+        if not joints:
+            raise ParameterError(
+                f"the parameter set '{selection}' asks for '{MASS_FAMILY}' (the weight's sag "
+                f"beyond the nominal masses, at the joints whose compliances are identified) but "
+                f"selects no compliance; add compliances (e.g. 'compliances+{MASS_FAMILY}'), or "
+                f"name the k_mass parameters themselves")
+        return [spec.name for spec in self.specs if spec.kind == "mass" and spec.index in joints]
 
     def _expand(self, part: str) -> tuple[str, ...]:
         if part in self.named_sets:
@@ -176,10 +198,12 @@ class ParameterSpace:
         smr = of(lambda s: s.kind == "length" and s.index > n)  # every target site's
         offsets = of(lambda s: s.kind == "offset")
         compliances = of(lambda s: s.kind == "compliance")
+        masses = of(lambda s: s.kind == "mass")
         base_frame = of(lambda s: s.kind == "frame")
         geometric = tuple(name for name in self.names if name in {*placements, *smr, *offsets})
         return {"geometric": geometric, "placements": placements, "offsets": offsets,
-                "smr": smr, "compliances": compliances, "base_frame": base_frame}
+                "smr": smr, "compliances": compliances, "masses": masses,
+                "base_frame": base_frame}
 
 
 @dataclass(frozen=True)
@@ -210,11 +234,23 @@ class ParameterSet:
 
     @property
     def geometric(self) -> ParameterSet:
-        return ParameterSet(tuple(p for p in self.specs if p.kind != "compliance"), self.space)
+        """The parameters of the chain's geometry and the base frame: neither springs nor
+        masses."""
+        return ParameterSet(tuple(p for p in self.specs if p.kind not in _STATICS), self.space)
+
+    @property
+    def geometric_mask(self) -> np.ndarray:
+        """Boolean mask of :attr:`geometric`'s parameters, shape (p,)."""
+        return np.array([p.kind not in _STATICS for p in self.specs], dtype=bool)
 
     @property
     def compliances(self) -> ParameterSet:
         return ParameterSet(tuple(p for p in self.specs if p.kind == "compliance"), self.space)
+
+    @property
+    def masses(self) -> ParameterSet:
+        """The ``k_mass`` parameters: the weight's sag beyond the nominal masses'."""
+        return ParameterSet(tuple(p for p in self.specs if p.kind == "mass"), self.space)
 
     def index(self, name: str) -> int:
         return self.names.index(self.space.canonical_name(name))

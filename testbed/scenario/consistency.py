@@ -74,6 +74,17 @@ def check_compliances_loaded(max_force_N: float, params: ParameterSet, selection
                "allow loads, set [model] gravity = true, or drop the compliances")
 
 
+def check_masses_weighed(params: ParameterSet, selection: str, weighs: bool) -> None:
+    """Refuse ``k_mass`` parameters (of ``params``, the set ``selection`` names) in a model without
+    the arm's weight (``weighs``: ``[model] gravity``): they scale the weight's sag, and a
+    weightless model has none."""
+    if not weighs and params.mask("mass").any():
+        refuse("[scenario] parameters", selection, f"identify how the arm's weight sags the "
+               f"joints beyond the nominal masses ({', '.join(params.masses.names)}), but "
+               f"[model] gravity = false leaves the weight out of the model",
+               "set [model] gravity = true, or drop 'mass' from the parameters")
+
+
 def _check_force(key: str, force_N: np.ndarray, limit_N: float, limit: str, fix: str) -> None:
     """Refuse a force vector whose magnitude exceeds ``limit_N`` (named ``limit``)."""
     magnitude = float(np.linalg.norm(force_N))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from testbed.scenario.cell_spec import CellSpec
-from testbed.scenario.consistency import check_compliances_loaded
+from testbed.scenario.consistency import check_compliances_loaded, check_masses_weighed
 from testbed.scenario.constraints import Constraints
 from testbed.scenario.model_spec import ModelSpec
 from testbed.scenario.tracker import TrackerNoise, TrackerSpec
@@ -32,7 +32,10 @@ class Scenario:
     Attributes:
         name: ``geometric``, ``elastostatic`` or ``combined``.
         parameters: The identified parameter set: a named set, ``+``-union or list of names of
-            the robot's, or a KR 270 set standing for its intent on another robot.
+            the robot's, or a KR 270 set standing for its intent on another robot. The family
+            ``mass`` in a union identifies the masses' error as the weight's sag shows it, at
+            the joints whose compliances are identified (``paper9+elastostatic5+mass``; needs
+            ``[model] gravity``).
         max_force_N: Largest vertical pulling force of an experiment (``max_force_N`` in TOML);
             0 means no loads, in [N], at most the robot's rating (the KR 270's 2650 N; scaled to
             another robot's rating when left as the named scenario's).
@@ -85,6 +88,7 @@ class Scenario:
         if params is not None:
             check_compliances_loaded(self.max_force_N, params, self.parameters,
                                      self.model.gravity)
+            check_masses_weighed(params, self.parameters, self.model.gravity)
         check_reals("[scenario] test_pose_deg", self.test_pose_deg, None, "deg",
                     "give one angle per joint ([mm] for a slide)")
         check_reals("[scenario] test_force_N", self.test_force_N, 3, "N",

@@ -35,9 +35,10 @@ def read_selection(key: str, selection: str, robot: RobotModel):
                "spell the names as listed")
 
 
-def intent_of(intent: ParameterSet) -> tuple[bool, bool, bool]:
-    """What a KR 270 set asks for on another robot: ``(geometric, compliances, frames)``, whether
-    it holds the robot's geometry, compliances, and the base frame's placement."""
+def intent_of(intent: ParameterSet) -> tuple[bool, bool, bool, bool]:
+    """What a KR 270 set asks for on another robot: ``(geometric, compliances, frames, masses)``,
+    whether it holds the robot's geometry, compliances, the base frame's placement, and the
+    weight's sag beyond the nominal masses (``k_mass``)."""
     frames = bool(intent.mask("frame").any())
     geometric = bool(len(intent.geometric)) and not intent.geometric.mask("frame").all()
-    return geometric, bool(len(intent.compliances)), frames
+    return geometric, bool(len(intent.compliances)), frames, bool(len(intent.masses))

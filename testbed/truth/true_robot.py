@@ -216,7 +216,7 @@ class TrueRobot:
             raise InputError(f"{source}: unknown key(s) {described}; a truth file has the keys "
                              f"{', '.join(_KEYS)}")
         space = robot.parameters
-        geometric = [spec for spec in space.specs if spec.kind not in ("compliance", "frame")]
+        geometric = [spec for spec in space.specs if spec.kind in ("length", "rotation", "offset")]
         listed = [space.spec(name) for name in space.named_geometry]
         deviation = _numbers(data, "deviation", listed, geometric, source)
         compliances = _numbers(data, "compliances_rad_per_Nm", _compliance_specs(space),

@@ -86,6 +86,8 @@ def _raw_values(truth: TrueRobot, params: ParameterSet, scenario: ScenarioOnRobo
     for spec in params.specs:
         if spec.kind == "compliance":
             out.append(float(truth.compliances_rad_per_Nm[spec.index]))
+        elif spec.kind == "mass":  # k (s - 1): the sag of masses s times the nominal ones
+            out.append(float(truth.compliances_rad_per_Nm[spec.index] * (truth.mass_scale - 1)))
         elif spec.kind == "frame":
             out.append(float(frame[spec.axis]))
         else:
