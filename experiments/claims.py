@@ -272,7 +272,8 @@ def claim_unmodelled(t: dict) -> Claim:
 
 def claim_gravity_modelled(t: dict) -> Claim:
     frame = t["unmodelled_errors"]
-    rows = frame[frame.model_gravity.astype(bool) & (frame.truth == "as modelled")]
+    rows = frame[frame.model_gravity.astype(bool) & (frame.truth == "as modelled")
+                 & _masses_assumed(frame)]
     checked = rows.dropna(subset=["mc_ratio"])
     within = checked.mc_ratio.between(1 - MC_TOLERANCE, 1 + MC_TOLERANCE).all()
     inside = checked.mc_inside.astype(bool)
@@ -294,8 +295,10 @@ def claim_gravity_modelled(t: dict) -> Claim:
 
 
 def claim_mass_error(t: dict) -> Claim:
+    """The masses assumed (the nominal ones): the comparison for :func:`claim_mass_identified`."""
     frame = t["unmodelled_errors"]
-    off = frame[frame.model_gravity.astype(bool) & frame.truth.str.startswith("masses")]
+    off = frame[frame.model_gravity.astype(bool) & frame.truth.str.startswith("masses")
+                & _masses_assumed(frame)]
     judged = off.dropna(subset=["mc_ratio"])
     parts = [f"{truth}: MC / ρ0 {g.mc_ratio.min():.3g}-{g.mc_ratio.max():.3g}×, the error "
              f"{g.mc_vs_as_modelled.min() + 1:.3g}-{g.mc_vs_as_modelled.max() + 1:.3g}× the one "
@@ -304,10 +307,51 @@ def claim_mass_error(t: dict) -> Claim:
     worst = judged.mc_ratio.max() if len(judged) else math.inf
     verdict = HOLDS if worst <= 1 + MC_TOLERANCE else PARTLY if worst < 2.0 else FAILS
     return Claim("(beyond the paper) ρ0 still predicts the error when the truth's masses (links "
-                 "and tool) are off by ±10 % from the model's nominal ones",
+                 "and tool) are off by ±10 % from the model's nominal ones, the masses assumed",
                  "; ".join(parts) + f" ({', '.join(off.scenario.unique())}{_unjudged(off)}); "
                  f"after calibration the test pose is no better than before in {worse} of "
                  f"{len(judged)} checks", verdict)
+
+
+def claim_mass_identified(t: dict) -> Claim:
+    """Holds where, with the weight's sag beyond the nominal masses identified (the family
+    ``mass``), every check's predicted ρ0 lies inside its Monte-Carlo 95 % interval and the test
+    pose is better after calibration than before; partly where the ratios are within
+    ``MC_TOLERANCE`` instead."""
+    frame = t["unmodelled_errors"]
+    off = frame[frame.model_gravity.astype(bool) & frame.truth.str.startswith("masses")
+                & ~_masses_assumed(frame)]
+    judged = off.dropna(subset=["mc_ratio"])
+    if not len(judged):
+        return Claim(_MASS_IDENTIFIED, "no check with the masses identified could be judged"
+                     + _unjudged(off), FAILS)
+    inside = judged.mc_inside.astype(bool)
+    better = judged.mc_rho0_mm < judged.mc_uncalibrated_mm
+    within = judged.mc_ratio.between(1 - MC_TOLERANCE, 1 + MC_TOLERANCE)
+    complete = len(judged) == len(off)
+    verdict = (HOLDS if complete and inside.all() and better.all()
+               else PARTLY if within.all() and better.all() else FAILS)
+    parts = [f"{truth}: MC / ρ0 {g.mc_ratio.min():.3g}-{g.mc_ratio.max():.3g}×"
+             for truth, g in judged.groupby("truth", sort=False)]
+    return Claim(_MASS_IDENTIFIED, "; ".join(parts) + f" ({', '.join(off.scenario.unique())}"
+                 f"{_unjudged(off)}); the prediction inside the 95 % interval in "
+                 f"{int(inside.sum())} of {len(judged)} checks; after calibration the test pose is "
+                 f"better than before in {int(better.sum())} of {len(judged)} (before -> after: "
+                 f"{judged.mc_uncalibrated_mm.min():.3g}-{judged.mc_uncalibrated_mm.max():.3g} -> "
+                 f"{judged.mc_rho0_mm.min():.2g}-{judged.mc_rho0_mm.max():.2g} mm)", verdict)
+
+
+_MASS_IDENTIFIED = ("(beyond the paper) With the weight's sag beyond the nominal masses identified "
+                    "([scenario] parameters + mass), ρ0 predicts the error when the truth's masses "
+                    "are off by ±10 %, and calibration improves the test pose in every check")
+
+
+def _masses_assumed(frame: pd.DataFrame) -> pd.Series:
+    """The rows whose model took the nominal masses (every row of a table from before the
+    ``model_masses`` column)."""
+    if "model_masses" not in frame:
+        return pd.Series(True, index=frame.index)
+    return frame.model_masses.fillna("assumed") == "assumed"
 
 
 def _unjudged(rows) -> str:
@@ -345,7 +389,7 @@ CLAIMS: tuple[Callable[[dict], Claim], ...] = (
     claim_random_gap, claim_ga_vs_gradient, claim_ga_spread, claim_3x4, claim_near_equal,
     claim_repetition_cheaper, claim_random_fast, claim_ga_faster, claim_parallel, claim_identical,
     claim_hybrid_improves, claim_monte_carlo, claim_central, claim_unmodelled, claim_real_chain,
-    claim_gravity_modelled, claim_mass_error, claim_cell,
+    claim_gravity_modelled, claim_mass_error, claim_mass_identified, claim_cell,
 )
 
 

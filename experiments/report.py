@@ -166,18 +166,23 @@ def criteria_section(t: dict) -> str:
 
 def unmodelled_section(t: dict) -> str:
     frame = t["unmodelled_errors"]
-    cols = ["scenario", "model_gravity", "criterion", "truth", "rho0_mm", "mc_rho0_mm", "mc_ratio",
-            "mc_inside", "mc_bias_mm", "mc_uncalibrated_mm", "mc_vs_as_modelled", "mc_note"]
+    cols = ["scenario", "model_gravity", "model_masses", "criterion", "truth", "rho0_mm",
+            "mc_rho0_mm", "mc_ratio", "mc_inside", "mc_bias_mm", "mc_uncalibrated_mm",
+            "mc_vs_as_modelled", "mc_note"]
+    cols = [c for c in cols if c in frame]  # a table from before model_masses has none
     return ("## Beyond the paper: errors the model does not carry\n\nThe same plans against truths "
             "with the links' weight on (`gravity`: the file's masses, the 5 kg tool and the A2 "
             "compensator) or with all twelve geometric parameters deviating (`unidentified "
             "deviations`); ρ0 does not change, the error does. With `model_gravity` the model "
             "carries the arm's weight too (`[model] gravity`, nominal masses; plans made for that "
             "model), and the truth's links and tool weigh as modelled or 10 % more or less "
-            "(`masses ±10 %`). `mc_inside`: the predicted ρ0 inside the Monte-Carlo 95 % "
-            "interval; `mc_bias_mm` is the length of the mean error (what more measurements "
-            "cannot remove); `mc_uncalibrated_mm` the nominal model's error; `mc_vs_as_modelled` "
-            "the error against the same plan's with the truth as modelled.\n\n"
+            "(`masses ±10 %`); `model_masses` says whether the model took the nominal masses "
+            "(`assumed`) or identified the weight's sag beyond them (`identified`: the family "
+            "`mass`, each identified compliance's `k_mass`). `mc_inside`: the predicted ρ0 "
+            "inside the Monte-Carlo 95 % interval; `mc_bias_mm` is the length of the mean "
+            "error (what more measurements cannot remove); `mc_uncalibrated_mm` the nominal "
+            "model's error; `mc_vs_as_modelled` the error against the same plan's with the truth "
+            "as modelled.\n\n"
             f"{markdown_table(frame[cols])}\n\n{_gravity_summary(frame)}\n")
 
 
@@ -186,6 +191,10 @@ def _gravity_summary(frame: pd.DataFrame) -> str:
     the weight ignored, modelled, and modelled with the truth's masses off; and why a plan for a
     model that weighs may be refused."""
     plans = frame[frame.criterion == "rho0"]
+    if "model_masses" in plans:  # the models that identify the masses' sag, named as such
+        plans = plans.assign(scenario=plans.scenario.where(
+            plans.model_masses.fillna("assumed") == "assumed",
+            plans.scenario + " (masses identified)"))
     weighs = plans.model_gravity.astype(bool)
 
     def ratios(rows: pd.DataFrame) -> str:

@@ -21,6 +21,11 @@ masses, tool and compensator), in the scenarios whose compliances are identified
   model's nominal masses (the compensator, a spring, keeps its law;
   :class:`~testbed.truth.gravity_loads.GravityLoads`).
 
+Each of these is run twice (``model_masses``): with the masses ``assumed`` (the nominal ones, the
+scenario's parameters as they are) and with the masses ``identified`` (the family ``mass`` added
+to the parameters: each identified compliance's ``k_mass``, the weight's sag beyond the nominal
+masses, :mod:`~testbed.estimator.arm_weight`), planned for and identified with them.
+
 The ``cell`` scenario (the real measurement chain, gravity on in its truth and model) is judged
 both ways: with its model weightless against its truth without and with gravity, and as it is.
 
@@ -65,21 +70,28 @@ TRUTHS = {
     MASSES[1]: {"mass_scale": 1.0 + MASS_ERROR},
     MASSES[2]: {"mass_scale": 1.0 - MASS_ERROR},
 }
-# (scenario, whether its model weighs, the truths its plans are judged against)
+ASSUMED, IDENTIFIED = "assumed", "identified"  # the model's masses: nominal, or their sag fitted
+# (scenario, whether its model weighs, the truths its plans are judged against, its masses)
 STUDIES = (
-    ("geometric", False, UNMODELLED),
-    ("elastostatic", False, UNMODELLED),
-    ("combined", False, UNMODELLED),
-    ("cell", False, UNMODELLED[:2]),
-    ("elastostatic", True, MASSES),
-    ("combined", True, MASSES),
-    ("cell", True, MASSES),
+    ("geometric", False, UNMODELLED, ASSUMED),
+    ("elastostatic", False, UNMODELLED, ASSUMED),
+    ("combined", False, UNMODELLED, ASSUMED),
+    ("cell", False, UNMODELLED[:2], ASSUMED),
+    ("elastostatic", True, MASSES, ASSUMED),
+    ("combined", True, MASSES, ASSUMED),
+    ("cell", True, MASSES, ASSUMED),
+    ("elastostatic", True, MASSES, IDENTIFIED),
+    ("combined", True, MASSES, IDENTIFIED),
+    ("cell", True, MASSES, IDENTIFIED),
 )
 
 
-def with_model_gravity(scenario, gravity: bool):
-    """The scenario with ``[model] gravity`` set (its truth's gravity, by default, the same)."""
-    return dataclasses.replace(scenario, model=dataclasses.replace(scenario.model, gravity=gravity),
+def with_model_gravity(scenario, gravity: bool, masses: str = ASSUMED):
+    """The scenario with ``[model] gravity`` set (its truth's gravity, by default, the same) and,
+    with the masses ``identified``, the family ``mass`` in its parameters."""
+    parameters = scenario.parameters + ("+mass" if masses == IDENTIFIED else "")
+    return dataclasses.replace(scenario, parameters=parameters,
+                               model=dataclasses.replace(scenario.model, gravity=gravity),
                                truth=dataclasses.replace(scenario.truth, gravity=gravity))
 
 
@@ -91,14 +103,17 @@ def judged_truth(scenario, truth_name: str, seed: int):
     return draw_truth(on_kr270(drawn), seed, mass_scale)
 
 
-def study_rows(scenario_name: str, model_gravity: bool, truths, options, executor) -> list[dict]:
+def study_rows(scenario_name: str, model_gravity: bool, truths, masses: str, options,
+               executor) -> list[dict]:
     """The rows of one scenario and model: each plan judged against each truth."""
     from testbed.planning.problem import PlanningProblem
     from testbed.scenario import get_scenario
 
-    scenario = with_model_gravity(get_scenario(scenario_name), model_gravity)
+    scenario = with_model_gravity(get_scenario(scenario_name), model_gravity, masses)
     on_robot = on_kr270(scenario)
-    m = QUICK_M.get(scenario_name, 6) if options.quick else M
+    # --quick: and at least one pose more than the parameters need (paper9+elastostatic5+mass: 8)
+    m = max(QUICK_M.get(scenario_name, 6), -(-len(on_robot.parameters) // 3) + 1) \
+        if options.quick else M
     rows = []
     for criterion, planner_name in PLANS:
         plan = paper_planner(planner_name, options.quick).plan(
@@ -106,25 +121,26 @@ def study_rows(scenario_name: str, model_gravity: bool, truths, options, executo
         for truth_name in truths:
             rows.append({
                 "scenario": scenario_name, "m": m, "model_gravity": model_gravity,
-                "criterion": criterion, "planner": planner_name, "truth": truth_name,
+                "model_masses": masses, "criterion": criterion, "planner": planner_name, "truth": truth_name,
                 "rho0_mm": plan.rho0_mm,
                 **monte_carlo(plan.experiments, on_robot,
                               judged_truth(scenario, truth_name, options.seed), options),
             })
             print(f"  {scenario_name:<12} {'weighs' if model_gravity else 'weightless':<10} "
-                  f"{criterion:<12} {truth_name:<24} rho0 {plan.rho0_mm:.5f} mm, MC "
+                  f"{masses:<10} {criterion:<12} {truth_name:<24} rho0 {plan.rho0_mm:.5f} mm, MC "
                   f"{rows[-1]['mc_rho0_mm']:.5f} mm", flush=True)
     return rows
 
 
 def run(options) -> list[str]:
     with options.executor() as executor:
-        rows = [row for scenario_name, model_gravity, truths in STUDIES
-                for row in study_rows(scenario_name, model_gravity, truths, options, executor)]
+        rows = [row for scenario_name, model_gravity, truths, masses in STUDIES
+                for row in study_rows(scenario_name, model_gravity, truths, masses, options,
+                                      executor)]
     frame = pd.DataFrame(rows)
     frame["mc_inside"] = (frame.mc_ci_low_mm <= frame.rho0_mm) & (frame.rho0_mm
                                                                   <= frame.mc_ci_high_mm)
-    keys = ["scenario", "model_gravity", "criterion"]
+    keys = ["scenario", "model_gravity", "model_masses", "criterion"]
     modelled = frame[frame.truth == "as modelled"].set_index(keys)["mc_rho0_mm"]
     frame["mc_vs_as_modelled"] = frame.mc_rho0_mm / frame.set_index(keys).index.map(
         modelled).to_numpy() - 1.0

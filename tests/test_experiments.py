@@ -119,11 +119,11 @@ def test_figure2_plan_is_the_best_solution_and_only_improves_its_starts(quick):
 
 def test_unmodelled_errors_leave_rho0_unchanged_and_add_bias(quick):
     frame = table(quick, "unmodelled_errors")
-    plans = frame.groupby(["scenario", "model_gravity", "criterion"])
+    plans = frame.groupby(["scenario", "model_gravity", "model_masses", "criterion"])
     assert (plans.rho0_mm.nunique() == 1).all()
     # the Monte-Carlo check predicts with the model the plan was made for
     np.testing.assert_allclose(frame.mc_rho0_mm / frame.mc_ratio, frame.rho0_mm, rtol=1e-9)
-    keys = ["scenario", "model_gravity", "criterion"]
+    keys = ["scenario", "model_gravity", "model_masses", "criterion"]
     modelled = frame[frame.truth == "as modelled"].set_index(keys)
     both = frame[frame.truth == "both"].set_index(keys)
     assert len(both) == 6
@@ -134,9 +134,9 @@ def test_unmodelled_errors_study_every_truth_with_either_model(quick):
     from experiments.unmodelled_errors import PLANS, STUDIES
 
     frame = table(quick, "unmodelled_errors")
-    assert list(zip(frame.scenario, frame.model_gravity, frame.criterion, frame.truth,
-                    strict=True)) == [(s, w, c, t) for s, w, truths in STUDIES for c, _ in PLANS
-                                      for t in truths]
+    assert list(zip(frame.scenario, frame.model_gravity, frame.model_masses, frame.criterion,
+                    frame.truth, strict=True)) == [(s, w, a, c, t) for s, w, truths, a in STUDIES
+                                                   for c, _ in PLANS for t in truths]
     assert frame.mc_note.isna().all()
     weighs = frame.model_gravity.astype(bool)
     # a plan is made for its model: the weight changes B, and so the plan and its rho0
@@ -147,7 +147,13 @@ def test_unmodelled_errors_study_every_truth_with_either_model(quick):
     ignored = frame[~weighs & (frame.truth == "gravity") & (frame.scenario != "geometric")]
     assert len(ignored) == 6 and (ignored.mc_ratio > 10).all()  # far outside any noise
     masses = frame[weighs & frame.truth.str.startswith("masses")]
-    assert len(masses) == 12 and (masses.mc_ratio > 2).all() and (masses.mc_vs_as_modelled > 1).all()
+    assumed = masses[masses.model_masses == "assumed"]
+    assert len(assumed) == 12 and (assumed.mc_ratio > 2).all()
+    assert (assumed.mc_vs_as_modelled > 1).all()
+    # with the weight's sag beyond the nominal masses identified, the masses' error is calibrated
+    identified = masses[masses.model_masses == "identified"]
+    assert len(identified) == 12 and identified.mc_ratio.between(0.65, 1.35).all()
+    assert (identified.mc_rho0_mm < 0.2 * identified.mc_uncalibrated_mm).all()  # m = 6: 0.12
     assert (frame[frame.truth == "as modelled"].mc_vs_as_modelled == 0).all()
 
 
@@ -159,17 +165,23 @@ def test_gravity_verdicts_follow_the_monte_carlo_errors(quick, tmp_path):
             frame.loc[rows, "mc_rho0_mm"] = modelled * frame.loc[rows, "rho0_mm"]
             frame.loc[rows, "mc_ratio"] = modelled
             frame.loc[rows, "mc_inside"] = modelled == 1.0
-            frame.loc[weighs & frame.truth.str.startswith("masses"), "mc_ratio"] = masses
+            off = weighs & frame.truth.str.startswith("masses")
+            frame.loc[off, "mc_ratio"] = masses
+            frame.loc[off, "mc_rho0_mm"] = masses * frame.loc[off, "rho0_mm"]
+            frame.loc[off, "mc_inside"] = masses == 1.0
         return change
 
     gravity = "(beyond the paper) With the arm's weight in the model"
     masses = "(beyond the paper) ρ0 still predicts the error when the truth's masses"
-    exact = _altered(quick, tmp_path / "a", "unmodelled_errors", set_ratios(1.0, 1.05))
-    assert (_verdict(exact, gravity), _verdict(exact, masses)) == (HOLDS, HOLDS)
-    outside = _altered(quick, tmp_path / "b", "unmodelled_errors", set_ratios(1.05, 1.5))
-    assert (_verdict(outside, gravity), _verdict(outside, masses)) == (PARTLY, PARTLY)
+    fitted = "(beyond the paper) With the weight's sag beyond the nominal masses identified"
+    exact = _altered(quick, tmp_path / "a", "unmodelled_errors", set_ratios(1.0, 1.0))
+    assert [_verdict(exact, c) for c in (gravity, masses, fitted)] == [HOLDS] * 3
+    outside = _altered(quick, tmp_path / "b", "unmodelled_errors", set_ratios(1.05, 1.05))
+    assert [_verdict(outside, c) for c in (gravity, masses, fitted)] == [PARTLY, HOLDS, PARTLY]
+    far = _altered(quick, tmp_path / "d", "unmodelled_errors", set_ratios(1.05, 1.5))
+    assert [_verdict(far, c) for c in (gravity, masses, fitted)] == [PARTLY, PARTLY, FAILS]
     off = _altered(quick, tmp_path / "c", "unmodelled_errors", set_ratios(1.5, 3.0))
-    assert (_verdict(off, gravity), _verdict(off, masses)) == (FAILS, FAILS)
+    assert [_verdict(off, c) for c in (gravity, masses, fitted)] == [FAILS] * 3
 
 
 def test_real_chain_judges_both_plans_by_the_cells_rho0_and_monte_carlo(quick):
