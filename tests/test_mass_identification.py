@@ -10,9 +10,11 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pytest
 from kr270 import on_kr270
 
+from testbed.cli import compensate, predict
 from testbed.errors import InputError
 from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.estimator_model import EstimatorModel
@@ -22,7 +24,7 @@ from testbed.estimator.identified_model_file import read_identified_model, write
 from testbed.estimator.minimal_set import random_experiments
 from testbed.planning.objective import Objective
 from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
-from testbed.pose_set import PoseSet
+from testbed.pose_set import POSITION_COLUMNS, PoseSet
 from testbed.robot.parameters import Deviation
 from testbed.robot.wrench import Wrench
 from testbed.scenario import get_scenario
@@ -139,3 +141,28 @@ def test_rho0_gradient_with_the_masses_identified_matches_central_differences(va
     eye = np.eye(x.size).reshape((x.size,) + x.shape) * step
     numeric = ((value(x + eye) - value(x - eye)) / (2 * step)).reshape(x.shape)
     assert np.linalg.norm(analytic - numeric) < 1e-6 * np.linalg.norm(numeric)
+
+
+def test_predict_and_compensate_take_the_identified_masses(campaign, tmp_path, capsys):
+    """Through identified.csv and the commands: predict puts the SMR at the truth's test-pose
+    position, and compensate's commands put the truth's SMR on a target under the test load."""
+    scenario, _, measured, test, true_mm = campaign
+    robot = scenario.robot
+    path = tmp_path / "identified.csv"
+    write_identified_model(path, IdentifiedModel.of(identify(measured, scenario), scenario))
+    test.to_frame(robot).to_csv(tmp_path / "test.csv", index=False)
+    assert predict.main(["--identified", str(path), "--poses", str(tmp_path / "test.csv"),
+                         "--out", str(tmp_path / "predicted.csv")]) == 0
+    predicted = pd.read_csv(tmp_path / "predicted.csv")[list(POSITION_COLUMNS)].to_numpy()
+    assert np.linalg.norm(predicted[0] - true_mm) < 1e-6
+    simulated = SimulatedRobot.with_cell_loads(campaign[1], robot)
+    # a target 50 mm from the test pose's SMR, under the test load, the test pose the seed
+    target_mm = true_mm + [30.0, -30.0, 20.0]
+    targets = test.to_frame(robot).assign(**dict(zip(POSITION_COLUMNS, target_mm, strict=True)))
+    targets.to_csv(tmp_path / "targets.csv", index=False)
+    assert compensate.main(["--identified", str(path), "--targets", str(tmp_path / "targets.csv"),
+                            "--frame", "base", "--out", str(tmp_path / "commands.csv")]) == 0
+    capsys.readouterr()
+    commands = PoseSet.read_csv(tmp_path / "commands.csv", robot, allow_extra=True)
+    reached = simulated.smr_positions_mm(commands)
+    np.testing.assert_allclose(reached[0], target_mm, rtol=0, atol=1e-6)
