@@ -50,18 +50,23 @@ def _export(identified, out) -> None:
     assert status == 0
 
 
+MASS_SCALE = 1.1  # the every-kind models' masses against the files'
+
+
 def _every_kind(robot, tmp_path, seed: int):
     """identified.csv of a model holding every parameter of the robot, each deviating, in the
     tracker's frame, with the arm's weight: placements, rotations, zero offsets, the targets,
-    the base's placement and every joint's compliance."""
+    the base's placement, every joint's compliance and its k_mass of masses ``MASS_SCALE`` times
+    the file's."""
     rng = np.random.default_rng(seed)
-    params = robot.parameter_set([spec.name for spec in robot.parameters.specs
-                                  if spec.kind != "mass"])
+    params = robot.parameter_set([spec.name for spec in robot.parameters.specs])
     scale = {"length": 3.0, "rotation": 2e-3, "offset": 2e-3, "frame": 5.0, "compliance": 0.0}
     values = np.array([rng.normal(0, scale[s.kind]) * (1e-3 if s.kind == "frame" and "rot" in s.name
-                                                        else 1.0) for s in params.specs])
+                                                        else 1.0) for s in params.specs
+                       if s.kind != "mass"] + [0.0] * len(params.masses))
     compliance = params.mask("compliance")
     values[compliance] = rng.uniform(0.2e-6, 3e-6, compliance.sum())  # 0.3 to 5 MN*m/rad
+    values[params.mask("mass")] = (MASS_SCALE - 1.0) * values[compliance]  # in joint order both
     model = IdentifiedModel(robot, "every-kind", params, values, np.zeros(len(params)),
                             params.names, frame_name="tracker",
                             frame_position_mm=(3500.0, -2000.0, 1500.0),
@@ -120,7 +125,11 @@ def _predicted(case, frame, weight=True):
     per case: the tests share them)."""
     key = ("predicted", frame, weight)
     if key not in case:
-        model = case["model"] if weight else dataclasses.replace(case["model"], weight=None)
+        model = case["model"]
+        if not weight:  # unloaded rows sag under the weight alone: springs at 0 stand rigid
+            statics = np.isin([spec.kind for spec in model.parameters.specs],
+                              ("compliance", "mass"))
+            model = dataclasses.replace(model, estimate=np.where(statics, 0.0, model.estimate))
         experiments, case[key] = case["experiments"], {}
         for t, target in enumerate(model.robot.targets):
             rows = PoseSet(experiments.q_rad, Wrench.from_array(np.zeros((len(experiments), 6))),

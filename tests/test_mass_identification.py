@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 from kr270 import on_kr270
 
+from testbed.calibrated_model.calibrated_robot import calibrated_robot
 from testbed.cli import compensate, predict
 from testbed.errors import InputError
 from testbed.estimator.arm_weight import ArmWeight
@@ -166,3 +167,23 @@ def test_predict_and_compensate_take_the_identified_masses(campaign, tmp_path, c
     commands = PoseSet.read_csv(tmp_path / "commands.csv", robot, allow_extra=True)
     reached = simulated.smr_positions_mm(commands)
     np.testing.assert_allclose(reached[0], target_mm, rtol=0, atol=1e-6)
+
+
+def test_export_scales_the_files_masses_by_the_scale_the_joints_agree_on(campaign):
+    """The noise-free identification's joints say 1.1 each: the file's links and tool weigh
+    1.1 times the robot file's. Joints that disagree beyond their errors are refused."""
+    scenario, _, measured, _, _ = campaign
+    model = IdentifiedModel.of(identify(measured, scenario), scenario)
+    calibrated = calibrated_robot(model)
+    assert calibrated.mass_scale == pytest.approx(MASS_SCALE, abs=SCALE_ATOL)
+    nominal, scaled = scenario.robot.spec().compile(), calibrated.compile()
+    links = [nominal.body(name).id for name in ("base_link", "link_2", "link_5")]
+    np.testing.assert_allclose(scaled.body_mass[links], MASS_SCALE * nominal.body_mass[links],
+                               rtol=SCALE_ATOL)
+    assert calibrated.tool.mass_kg == pytest.approx(MASS_SCALE * model.weight.gravity.tool.mass_kg,
+                                                    rel=SCALE_ATOL)
+    off = model.estimate.copy()
+    j3 = model.parameters.index("j3.k_mass")
+    off[j3] += 10 * model.std[j3]
+    with pytest.raises(InputError, match="different mass scales"):
+        calibrated_robot(dataclasses.replace(model, estimate=off))

@@ -18,7 +18,10 @@ joint coordinate is the model's joint angle, the angle the identified model is e
   ``kp (ctrl - q)``, the virtual-joint spring of Wu et al.); a joint whose compliance was not
   identified is rigid in the identified model (stiffness inf) and keeps the file's actuator;
 - ``frame``, the base frame's placement in the tracker frame: no part of the robot; the writers
-  place the tracker at the identified registration (:attr:`CalibratedRobot.tracker_in_base`).
+  place the tracker at the identified registration (:attr:`CalibratedRobot.tracker_in_base`);
+- ``mass``, the weight's sag beyond the nominal masses (``k_mass`` = k (s - 1)): every body's
+  mass and inertia and the calibration tool's mass s times the file's, s the one scale the joints
+  agree on (:mod:`~testbed.calibrated_model.mass_scale`, which refuses joints that disagree).
 
 The arm's weight, where the model has it (:class:`~testbed.estimator.arm_weight.ArmWeight`): the
 gravity vector (base frame), the calibration tool's point mass replacing the tool body's mass and
@@ -37,6 +40,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from testbed.calibrated_model.mass_scale import identified_mass_scale, scale_body_masses
 from testbed.errors import InputError
 from testbed.estimator.identified_model import IdentifiedModel
 from testbed.robot.compensator import WeightCompensator
@@ -48,7 +52,7 @@ from testbed.robot.tool_mass import ToolMass
 
 # How each kind of parameter reaches the file (the module docstring says how); a kind missing here
 # is refused by :func:`calibrated_robot` rather than dropped.
-REPRESENTED_KINDS = ("length", "rotation", "offset", "frame", "compliance")
+REPRESENTED_KINDS = ("length", "rotation", "offset", "frame", "compliance", "mass")
 MM_PER_M = 1000.0
 
 
@@ -75,6 +79,9 @@ class CalibratedRobot:
             (the inverse of the identified registration), or None for a base-frame model.
         held_rigid: Identified compliances not above 0 but within :data:`RIGID_WITHIN_STD` standard
             errors of it, written as rigid joints: one sentence each, with the estimate.
+        mass_scale: The factor on every body's mass and the tool's that the identified ``k_mass``
+            say (1 for a model without them).
+        scaled_bodies: The bodies whose mass and inertia were scaled.
     """
 
     identified: IdentifiedModel
@@ -88,6 +95,8 @@ class CalibratedRobot:
     compensator: WeightCompensator | None
     tracker_in_base: np.ndarray | None
     held_rigid: tuple[str, ...] = ()
+    mass_scale: float = 1.0
+    scaled_bodies: tuple[str, ...] = ()
 
     @property
     def robot(self) -> RobotModel:
@@ -131,13 +140,15 @@ def calibrated_robot(model: IdentifiedModel) -> CalibratedRobot:
         _bake_offsets(spec, offsets, robot)
         moved_bodies += [robot.body_names[j] for j in np.flatnonzero(offsets)]
     stiffness, added, held_rigid = _apply_stiffness(spec, model, robot)
-    gravity, tool, compensator = _apply_weight(spec, model, robot, offsets)
+    scale = identified_mass_scale(model)
+    scaled = scale_body_masses(spec, scale, robot.tool_body) if scale != 1.0 else ()
+    gravity, tool, compensator = _apply_weight(spec, model, robot, offsets, scale)
     registration = model.registration
     tracker = None if registration is None else np.linalg.inv(registration.transform)
     order = {name: i for i, name in enumerate((*robot.body_names, robot.tool_body))}
     return CalibratedRobot(model, spec, tuple(sorted(set(moved_bodies), key=order.__getitem__)),
                            tuple(moved_sites), stiffness, added, gravity, tool, compensator,
-                           tracker, held_rigid)
+                           tracker, held_rigid, scale, scaled)
 
 
 def _of_kinds(model: IdentifiedModel, kinds: tuple[str, ...]) -> Deviation | None:
@@ -232,8 +243,9 @@ def _apply_stiffness(spec: mujoco.MjSpec, model: IdentifiedModel, robot: RobotMo
 
 
 def _apply_weight(spec: mujoco.MjSpec, model: IdentifiedModel, robot: RobotModel,
-                  offsets: np.ndarray):
-    """Gravity, the tool's mass and the compensator's spring of the model's weight."""
+                  offsets: np.ndarray, mass_scale: float = 1.0):
+    """Gravity, the tool's mass (times ``mass_scale``) and the compensator's spring of the
+    model's weight."""
     weight = model.weight
     if weight is None:
         spec.option.gravity = np.zeros(3)
@@ -242,6 +254,7 @@ def _apply_weight(spec: mujoco.MjSpec, model: IdentifiedModel, robot: RobotModel
     spec.option.gravity = gravity
     tool = weight.gravity.tool
     if tool is not None:
+        tool = dataclasses.replace(tool, mass_kg=mass_scale * tool.mass_kg)
         body = spec.body(robot.tool_body)
         body.explicitinertial = True
         body.mass = tool.mass_kg

@@ -6,7 +6,8 @@ elements the identification changed get new attributes, written with every digit
 MuJoCo's own XML writer rounds to six): the moved bodies' ``pos`` and ``quat``, the moved target
 sites' ``pos``, the position actuators' ``kp`` (the identified joint stiffness), the
 compensator joint's ``stiffness`` and ``springref``, the tool body's ``<inertial>`` (the
-calibration tool's mass), ``<option gravity>``, and the statements the testbed reads: the joint
+calibration tool's mass), every body's ``<inertial>`` where the identified masses scale them,
+``<option gravity>``, and the statements the testbed reads: the joint
 stiffness as ``testbed:stiffness_Nm_per_rad`` (inf for a rigid joint, which the testbed's static
 solve holds at its command; its actuator keeps the file's gain, a servo, for a MuJoCo simulation)
 and the compensator's law on the file's joint coordinate. A comment at the top says what was
@@ -122,6 +123,7 @@ def _edit(root: ET.Element, robot: CalibratedRobot) -> None:
         element.set("stiffness", repr(float(joint.stiffness[0])))
         element.set("springref", repr(float(joint.springref)))
     _option(root).set("gravity", _numbers(robot.gravity_m_per_s2))
+    _edit_scaled_inertials(root, robot)
     if robot.tool is not None:
         _edit_tool_inertial(root, robot)
     _edit_statements(root, robot)
@@ -162,6 +164,19 @@ def _option(root: ET.Element) -> ET.Element:
         compiler = root.find("compiler")
         root.insert(0 if compiler is None else list(root).index(compiler) + 1, option)
     return option
+
+
+def _edit_scaled_inertials(root: ET.Element, robot: CalibratedRobot) -> None:
+    """The ``<inertial>`` of each body whose mass the identified ``k_mass`` scaled, as the
+    calibrated specification states it (its centre kept, mass and inertia scaled)."""
+    for name in robot.scaled_bodies:
+        element, body = _named(root, "body", name), robot.spec.body(name)
+        old = element.find("inertial")
+        inertial = ET.Element("inertial", pos=_numbers(body.ipos), quat=_numbers(body.iquat),
+                              mass=repr(float(body.mass)), diaginertia=_numbers(body.inertia))
+        if old is not None:
+            element.remove(old)
+        element.insert(0, inertial)
 
 
 def _edit_tool_inertial(root: ET.Element, robot: CalibratedRobot) -> None:

@@ -97,6 +97,10 @@ def _weight(robot: CalibratedRobot, file_format: str) -> str:
         text += (f"; the calibration tool's {robot.tool.mass_kg!r} kg at "
                  f"{list(robot.tool.position_mm)} [mm] in {robot.robot.tool_body}, replacing "
                  f"that body's mass and centre of mass (its rotational inertia kept)")
+    if robot.mass_scale != 1.0:
+        text += (f"; every link's mass and inertia and the tool's mass {robot.mass_scale!r} times "
+                 f"the robot file's, the scale the identified k_mass (the weight's sag beyond the "
+                 f"nominal masses) say")
     law = robot.compensator
     if law is not None:
         joint = robot.robot.joint_names[law.joint]

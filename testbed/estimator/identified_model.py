@@ -128,6 +128,10 @@ class IdentifiedModel:
                              f"{', '.join(FRAMES)}")
 
     def _check_weight_and_correlation(self, p: int) -> None:
+        if self.weight is None and len(self.parameters.masses):
+            raise InputError(f"an identified model with {', '.join(self.parameters.masses.names)} "
+                             f"(the weight's sag beyond the nominal masses) carries the arm's "
+                             f"weight; give it the weight it was identified with")
         if self.weight is not None and (self.weight.gravity.tool is None or not self.weight_stated):
             raise InputError("an identified model's weight carries the calibration tool as a "
                              "point mass (ArmWeight.of a scenario's [model]) and is stated")
