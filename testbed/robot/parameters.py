@@ -112,13 +112,6 @@ class Deviation:
             return None
         return self._gather("compliance", (self.n_joints,), lambda spec: (spec.index,))
 
-    def mass_compliances(self) -> np.ndarray | None:
-        """Each joint's ``k_mass`` (the weight's sag beyond the nominal masses'), shape (..., n),
-        or None when the deviation holds none."""
-        if not self.has("mass"):
-            return None
-        return self._gather("mass", (self.n_joints,), lambda spec: (spec.index,))
-
     def _gather(self, kind: str, shape: tuple[int, ...], where) -> np.ndarray:
         out = np.zeros(self.values.shape[:-1] + shape)
         for col, spec in enumerate(self.parameters.specs):
