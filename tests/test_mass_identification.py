@@ -22,7 +22,7 @@ from testbed.estimator.estimator_model import EstimatorModel
 from testbed.estimator.identification import identify
 from testbed.estimator.identified_model import IdentifiedModel
 from testbed.estimator.identified_model_file import read_identified_model, write_identified_model
-from testbed.estimator.minimal_set import random_experiments
+from testbed.estimator.minimal_set import minimal_of, random_experiments
 from testbed.planning.objective import Objective
 from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
 from testbed.pose_set import POSITION_COLUMNS, PoseSet
@@ -187,3 +187,19 @@ def test_export_scales_the_files_masses_by_the_scale_the_joints_agree_on(campaig
     off[j3] += 10 * model.std[j3]
     with pytest.raises(InputError, match="different mass scales"):
         calibrated_robot(dataclasses.replace(model, estimate=off))
+
+
+def test_without_loads_the_minimal_set_names_k_mass_merged_into_its_compliance():
+    """Unloaded, a joint's spring answers the weight alone: the data see k (1 + s - 1) = k s, and
+    k_mass merges into k, except at A2 where the compensator's torque, which no mass scales,
+    tells them apart. A scenario that keeps the merged pairs is refused, naming them."""
+    robot = on_kr270("combined").robot
+    reduced = minimal_of(robot, robot.parameter_set("elastostatic5+mass"), 0.0,
+                         ArmWeight.nominal(robot))
+    assert reduced.identifiable.names == ("k2", "k3", "k4", "k5", "k6", "j2.k_mass")
+    assert reduced.combinations["k3"] == "k3 + j3.k_mass"
+    unloaded = dataclasses.replace(get_scenario("combined"), parameters="elastostatic5+mass",
+                                   max_force_N=0.0, test_force_N=(0.0, 0.0, 0.0),
+                                   model=ModelSpec(gravity=True))
+    with pytest.raises(InputError, match="j3.k_mass merges into k3"):
+        on_kr270(unloaded)
