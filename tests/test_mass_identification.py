@@ -30,6 +30,7 @@ from testbed.robot.parameters import Deviation
 from testbed.robot.wrench import Wrench
 from testbed.scenario import get_scenario
 from testbed.scenario.model_spec import ModelSpec
+from testbed.scenario.truth_spec import TruthSpec
 from testbed.truth.laser_tracker import LaserTracker
 from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.truth.true_robot import TrueRobot
@@ -100,11 +101,13 @@ def test_with_the_masses_identified_the_test_pose_is_calibrated_and_without_it_i
     assert assumed_mm > 1e3 * after_mm
 
 
-def test_the_mass_family_needs_the_arms_weight_and_compliances():
+def test_the_mass_family_needs_the_arms_weight_and_compliances_and_no_truth_deviates_in_it():
     with pytest.raises(InputError, match=r"\[model\] gravity = false.*set \[model\] gravity"):
         dataclasses.replace(get_scenario("combined"), parameters="paper9+elastostatic5+mass")
     with pytest.raises(InputError, match="selects no compliance"):
         _combined("paper9+mass")
+    with pytest.raises(InputError, match=r"masses' sag.*\[truth\] mass_scale"):
+        TruthSpec(deviating="paper9+masses")
 
 
 def test_the_criterions_k_mass_columns_are_the_models_sag_by_central_differences():

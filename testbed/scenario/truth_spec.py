@@ -68,6 +68,10 @@ class TruthSpec:
                 refuse("[truth] deviating", self.deviating,
                        f"lists compliances ({', '.join(deviating.compliances.names)})",
                        "set the true compliances with compliances_rad_per_Nm instead")
+            if deviating is not None and deviating.mask("mass").any():
+                refuse("[truth] deviating", self.deviating,
+                       f"lists the masses' sag ({', '.join(deviating.masses.names)})",
+                       "set the true masses with [truth] mass_scale instead")
         check_real("[truth] length_std_mm", self.length_std_mm, 0.0, unit="mm",
                    fix="give the spread of the length deviations (0 for none)")
         offset = self.offset_std_rad
