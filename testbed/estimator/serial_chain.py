@@ -17,7 +17,7 @@ Internal units: positions in [mm], angles in [rad], slide coordinates in [m] (as
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,26 +45,34 @@ def _rotation_about(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
 
-def _rotate_about(rotation: np.ndarray, axis: np.ndarray, s: np.ndarray, c: np.ndarray):
-    """``rotation @ Rot(axis, angle)`` given sin and cos of the angle, batched.
+def _turned_columns(columns: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """The columns of ``R @ local`` from R's columns, both batch-last: ``columns[k]`` is column k of
+    R, shape (3, 3, N); ``local`` (3, 3) or (3, 3, N). A constant ``local`` is one small matrix
+    product over the whole batch; a batched one, nine products of rows."""
+    if local.ndim == 2:
+        return (local.T @ columns.reshape(3, -1)).reshape(columns.shape)
+    return np.stack([sum(local[l, k] * columns[l] for l in range(3)) for k in range(3)])
+
+
+def _hinge_turn(columns: np.ndarray, axis: np.ndarray, s: np.ndarray, c: np.ndarray):
+    """The columns of ``R @ Rot(axis, angle)`` given sin and cos of the angles (N,), batch-last.
 
     Industrial arms turn about coordinate axes of their link frames, where the product only mixes
-    two columns; that path is several times faster than a batched 3x3 product.
+    two columns; any other axis goes through Rodrigues' formula.
     """
     aligned = np.flatnonzero(np.abs(axis) == 1.0)
     if aligned.size == 1:
         i = int(aligned[0])
         s = s * axis[i]
         u, v = (i + 1) % 3, (i + 2) % 3
-        col_u, col_v = rotation[..., :, u], rotation[..., :, v]
-        out = np.empty(np.broadcast_shapes(rotation.shape, s.shape + (3, 3)))
-        out[..., :, i] = rotation[..., :, i]
-        out[..., :, u] = c[..., None] * col_u + s[..., None] * col_v
-        out[..., :, v] = c[..., None] * col_v - s[..., None] * col_u
+        out = np.empty_like(columns)
+        out[i] = columns[i]
+        out[u] = c * columns[u] + s * columns[v]
+        out[v] = c * columns[v] - s * columns[u]
         return out
     k = _skew(axis)
-    local = np.eye(3) + s[..., None, None] * k + (1.0 - c[..., None, None]) * (k @ k)
-    return rotation @ local
+    local = (np.eye(3)[..., None] + s * k[..., None] + (1.0 - c) * (k @ k)[..., None])
+    return _turned_columns(columns, local)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays
@@ -165,33 +173,53 @@ class SerialChain:
             if np.any(shifts[..., n + 1:, :]):
                 target_shifts = shifts[..., n + 1:, :]
         batch = q.shape[:-1]
-        translations = np.broadcast_to(translations, batch + (n + 1, 3))
-        s, c = np.sin(q), np.cos(q)
-        rotations = np.empty(batch + (n, 3, 3))
-        origins = np.empty(batch + (n, 3))
-        axes_world = np.empty(batch + (n, 3))
-        rotation = np.broadcast_to(np.eye(3), batch + (3, 3))
-        origin = np.zeros(batch + (3,))
+        # batch-last inside the loop: every step is a product of (3, N) rows or one small matrix
+        # product over the batch, not a batched 3x3 product per configuration
+        q_last = np.moveaxis(q, -1, 0).reshape(n, -1)
+        size = q_last.shape[1]
+        s, c = np.sin(q_last), np.cos(q_last)
+        if translations.ndim > 2:
+            translations = np.broadcast_to(translations, batch + (n + 1, 3))
+            translations = np.moveaxis(translations.reshape(size, n + 1, 3), 0, -1)
+        columns = np.broadcast_to(np.eye(3)[..., None], (3, 3, size))  # columns[k]: column k
+        origin = np.zeros((3, size))
+        rotations = np.empty((n, 3, 3, size))  # [j, k, i]: element (i, k) of joint j's rotation
+        origins = np.empty((n, 3, size))
+        axes_world = np.empty((n, 3, size))
         for j in range(n):
-            origin = origin + np.einsum("...ij,...j->...i", rotation, translations[..., j, :])
+            origin = origin + self._along(columns, translations[j])
             if not self._identity_placement[j]:
-                rotation = rotation @ self.placement_rotation[j]
+                columns = _turned_columns(columns, self.placement_rotation[j])
             if turns is not None and turns[j] is not None:
-                rotation = rotation @ turns[j]
-            origins[..., j, :] = origin
+                turn = np.broadcast_to(turns[j], batch + (3, 3)).reshape(size, 3, 3)
+                columns = _turned_columns(columns, np.moveaxis(turn, 0, -1))
+            origins[j] = origin
             if self.prismatic[j]:
-                axis = rotation @ self.axes[j]
-                origin = origin + (MM_PER_M * q[..., j, None]) * axis
+                axis = self._along(columns, self.axes[j])
+                origin = origin + (MM_PER_M * q_last[j]) * axis
             else:
-                rotation = _rotate_about(rotation, self.axes[j], s[..., j], c[..., j])
-                axis = rotation @ self.axes[j]
-            rotations[..., j, :, :] = rotation
-            axes_world[..., j, :] = axis
-        tool_origin = origin + np.einsum("...ij,...j->...i", rotation, translations[..., n, :])
-        tool_rotation = rotation @ self.placement_rotation[n]
+                columns = _hinge_turn(columns, self.axes[j], s[j], c[j])
+                axis = self._along(columns, self.axes[j])
+            rotations[j] = columns
+            axes_world[j] = axis
+        tool_origin = origin + self._along(columns, translations[n])
+        tool_rotation = _turned_columns(columns, self.placement_rotation[n])
+        rotations = _batch_first(rotations.transpose(0, 2, 1, 3), batch)
+        origins, axes_world = _batch_first(origins, batch), _batch_first(axes_world, batch)
+        tool_rotation = _batch_first(tool_rotation.transpose(1, 0, 2), batch)
+        tool_origin = _batch_first(tool_origin, batch)
         angles = None if turns is None else deviation.placement_rotations_rad()
         return ChainPose(self, rotations, origins, axes_world, tool_rotation, tool_origin,
                          target_shifts, angles, q)
+
+    @staticmethod
+    def _along(columns: np.ndarray, vector: np.ndarray) -> np.ndarray:
+        """R v for R's batch-last columns (3, 3, N) and v (3,) or batch-last (3, N): (3, N)."""
+        if vector.ndim == 1:
+            if not vector.any():
+                return np.zeros(columns.shape[1:])
+            return (vector @ columns.reshape(3, -1)).reshape(columns.shape[1:])
+        return sum(vector[k] * columns[k] for k in range(3))
 
     def _turns(self, deviation: Deviation) -> list[np.ndarray | None]:
         """Rot(u_j, α_j) Rot(v_j, β_j) of each joint's placement (None where both are zero)."""
@@ -211,6 +239,11 @@ class SerialChain:
         return self.forward(q_rad, deviation).point(point)
 
 
+def _batch_first(values: np.ndarray, batch: tuple) -> np.ndarray:
+    """A batch-last array (..., N) as a contiguous (*batch, ...) one."""
+    return np.ascontiguousarray(np.moveaxis(values, -1, 0)).reshape(batch + values.shape[:-1])
+
+
 @dataclass(frozen=True)
 class ChainPose:
     """The chain evaluated at a batch of configurations (all positions in [mm]).
@@ -227,6 +260,10 @@ class ChainPose:
         turn_angles: Shape (..., n, 2), the deviation's placement rotations [rad], or None.
         joint_values: Shape (..., n), the values the joints turned (slid) by: the commanded ones
             plus the deviation's zero offsets, in [rad] ([m] for slides); None if not given.
+
+    What is derived from the pose (a point, a point's joint Jacobian) is kept with it by
+    :meth:`derived`: B, dB/dq, the compliance columns and the planners' penalty all need the same
+    Jacobian of the same poses.
     """
 
     chain: SerialChain
@@ -238,9 +275,23 @@ class ChainPose:
     target_shifts_mm: np.ndarray | None = None
     turn_angles: np.ndarray | None = None
     joint_values: np.ndarray | None = None
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def derived(self, key: tuple, compute):
+        """``compute()`` for this pose, evaluated once per ``key``; its arrays come back read-only,
+        so that no caller can change what the next one reads."""
+        if key not in self._derived:
+            value = compute()
+            for array in value if isinstance(value, tuple) else (value,):
+                array.flags.writeable = False
+            self._derived[key] = value
+        return self._derived[key]
 
     def point(self, name: str = "smr") -> np.ndarray:
         """Base-frame position of a named tool point, shape (..., 3), in [mm]."""
+        return self.derived(("point", name), lambda: self._point(name))
+
+    def _point(self, name: str) -> np.ndarray:
         local = self.chain.points_mm[name]
         if self.target_shifts_mm is not None and name in self.chain.targets:
             shift = self.target_shifts_mm[..., self.chain.targets.index(name), :]
