@@ -32,6 +32,10 @@ def point_jacobian(pose: ChainPose, point: str = "smr") -> tuple[np.ndarray, np.
         [mm/rad] for a hinge and ``1000 a_j`` in [mm/m] for a slide along a_j; ``w[..., j, :]``
         the angular part, ω_j for a hinge and 0 for a slide.
     """
+    return pose.derived(("point_jacobian", point), lambda: _point_jacobian(pose, point))
+
+
+def _point_jacobian(pose: ChainPose, point: str) -> tuple[np.ndarray, np.ndarray]:
     p = pose.point(point)
     v = np.cross(pose.axes, p[..., None, :] - pose.origins)
     slides = pose.chain.prismatic
@@ -48,24 +52,24 @@ def point_jacobian_derivative(pose: ChainPose, point: str = "smr") -> tuple[np.n
         ``(dv, dw)``, each of shape (..., n, n, 3): entry ``[..., k, j, :]`` is the derivative of
         column j with respect to q_k, in [mm/rad^2] and [1/rad] (per [m] for a slide k).
     """
+    return pose.derived(("point_jacobian_derivative", point),
+                        lambda: _point_jacobian_derivative(pose, point))
+
+
+def _point_jacobian_derivative(pose: ChainPose, point: str) -> tuple[np.ndarray, np.ndarray]:
     n = pose.chain.n_joints
-    v, angular = point_jacobian(pose, point)
-    w = angular[..., None, :, :]  # ω_j, broadcast over k
-    wk = angular[..., :, None, :]  # ω_k, broadcast over j
-    p = pose.point(point)[..., None, None, :]
-    r = p - pose.origins[..., None, :, :]  # p - o_j
+    v, w = point_jacobian(pose, point)
     before = (np.arange(n)[:, None] <= np.arange(n)[None, :])[..., None]  # k <= j
-    dw = np.cross(wk, w) * before
-    # d(p - o_j)/dq_k = ω_k × (p - o_j) for k <= j and ω_k × (p - o_k) = v_k for k > j
-    rk = p - pose.origins[..., :, None, :]  # p - o_k
-    dr = np.cross(wk, np.where(before, r, rk))
-    slides = pose.chain.prismatic
-    if slides.any():
-        dr = np.where(~before & slides[:, None, None], v[..., :, None, :], dr)
-    dv = np.cross(dw, r) + np.cross(w, dr)
-    if slides.any():  # a slide's column 1000 a_j turns with the hinges before it
-        dv[..., :, slides, :] = np.cross(wk, v[..., None, :, :])[..., :, slides, :] * before[:, slides]
-    return dv, dw
+    # column j is v_j = ω_j × (p - o_j) (1000 a_j for a slide): for k <= j, ω_j and p - o_j turn
+    # with joint k and, by the Jacobi identity, dv_j/dq_k = ω_k × v_j; for k > j, ω_j stays and
+    # p moves by v_k, so dv_j/dq_k = ω_j × v_k. A slide's ω is 0, so one product covers both.
+    batch = v.shape[:-2]
+    w_last, v_last = _components_first(w), _components_first(v)
+    turned = _cross(w_last[:, :, None], v_last[:, None, :])  # [:, k, j]: ω_k × v_j
+    before = before[None]  # (1, n, n, 1) in the components-first layout
+    dv = np.where(before, turned, np.swapaxes(turned, 1, 2))
+    dw = _cross(w_last[:, :, None], w_last[:, None, :]) * before
+    return _batch_first(dv, batch), _batch_first(dw, batch)
 
 
 def geometric_jacobian(pose: ChainPose, parameters, point: str = "smr") -> np.ndarray:
@@ -95,21 +99,27 @@ def geometric_jacobian_derivative(pose: ChainPose, parameters, point: str = "smr
     n = pose.chain.n_joints
     v, w = point_jacobian(pose, point)
     dv, _ = point_jacobian_derivative(pose, point)
-    k_index = np.arange(n)
-    out = []
-    for spec in params.specs:
+    out = [None] * len(params.specs)
+    lengths = [c for c, spec in enumerate(params.specs) if spec.kind == "length"]
+    if lengths:  # all translation columns turned at once: one product, not one per parameter
+        columns = np.stack([_shift_column(pose, params.specs[c], point) for c in lengths], -2)
+        # the joints before the placement turn its direction (all of them for tool and SMR)
+        upstream = np.arange(n)[:, None] < np.array([params.specs[c].index for c in lengths])
+        turned = _cross(_components_first(w)[:, :, None], _components_first(columns)[:, None])
+        turned = _batch_first(turned * upstream[None, ..., None], v.shape[:-2])
+        for i, c in enumerate(lengths):
+            out[c] = turned[..., :, i, :]
+    for c, spec in enumerate(params.specs):
         if spec.kind == "length":
-            column = _shift_column(pose, spec, point)
-            # the joints before the placement turn its direction (all of them for tool and SMR)
-            out.append(np.cross(w, column[..., None, :]) * (k_index < spec.index)[:, None])
-        elif spec.kind == "rotation":
-            out.append(_turn_column_derivative(pose, spec.index, spec.axis, v, w, point))
+            continue
+        if spec.kind == "rotation":
+            out[c] = _turn_column_derivative(pose, spec.index, spec.axis, v, w, point)
         elif spec.kind == "frame":
-            out.append(_frame_column(spec.axis, v) if spec.axis >= 3 else np.zeros_like(v))
+            out[c] = _frame_column(spec.axis, v) if spec.axis >= 3 else np.zeros_like(v)
         elif pose.chain.prismatic[spec.index]:
-            out.append(dv[..., :, spec.index, :] / MM_PER_M)
+            out[c] = dv[..., :, spec.index, :] / MM_PER_M
         else:
-            out.append(dv[..., :, spec.index, :])
+            out[c] = dv[..., :, spec.index, :]
     return np.stack(out, axis=-1)
 
 
@@ -173,3 +183,24 @@ def _geometric(pose: ChainPose, parameters) -> ParameterSet:
             f"elastostatic matrix A(q, w) (testbed.estimator.elastostatic) or the observation matrix B"
         )
     return params
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b, broadcast, for vectors laid out components first, shape (3, ...)."""
+    return np.stack((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]))
+
+
+def _components_first(vectors: np.ndarray) -> np.ndarray:
+    """Vectors (..., n, 3) as a contiguous (3, n, N) array, N the flattened batch.
+
+    The pairwise products of the Jacobian's derivative then run along the batch: numpy loops over
+    the inner axis, and an inner axis of 3 or n costs several times the arithmetic.
+    """
+    n = vectors.shape[-2]
+    return np.ascontiguousarray(vectors.reshape(-1, n, 3).transpose(2, 1, 0))
+
+
+def _batch_first(values: np.ndarray, batch: tuple) -> np.ndarray:
+    """A (3, a, b, N) array from the components-first layout back as (*batch, a, b, 3)."""
+    return np.ascontiguousarray(values.transpose(3, 1, 2, 0)).reshape(batch + values.shape[1:3] + (3,))
