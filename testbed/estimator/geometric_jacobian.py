@@ -37,7 +37,10 @@ def point_jacobian(pose: ChainPose, point: str = "smr") -> tuple[np.ndarray, np.
 
 def _point_jacobian(pose: ChainPose, point: str) -> tuple[np.ndarray, np.ndarray]:
     p = pose.point(point)
-    v = np.cross(pose.axes, p[..., None, :] - pose.origins)
+    origins, axes = pose.frames_components_first or (_components_first(pose.origins),
+                                                     _components_first(pose.axes))
+    arms = p.reshape(-1, 3).T[:, None, :] - origins  # p - o_j, (3, n, N)
+    v = _batch_first(_cross(axes, arms), pose.axes.shape[:-2])
     slides = pose.chain.prismatic
     if not slides.any():
         return v, pose.axes
@@ -202,5 +205,6 @@ def _components_first(vectors: np.ndarray) -> np.ndarray:
 
 
 def _batch_first(values: np.ndarray, batch: tuple) -> np.ndarray:
-    """A (3, a, b, N) array from the components-first layout back as (*batch, a, b, 3)."""
-    return np.ascontiguousarray(values.transpose(3, 1, 2, 0)).reshape(batch + values.shape[1:3] + (3,))
+    """A (3, ..., N) array from the components-first layout back as (*batch, ..., 3)."""
+    moved = np.ascontiguousarray(np.moveaxis(values, (0, -1), (-1, 0)))
+    return moved.reshape(batch + values.shape[1:-1] + (3,))

@@ -205,12 +205,13 @@ class SerialChain:
         tool_origin = origin + self._along(columns, translations[n])
         tool_rotation = _turned_columns(columns, self.placement_rotation[n])
         rotations = _batch_first(rotations.transpose(0, 2, 1, 3), batch)
+        origins_last, axes_last = origins.transpose(1, 0, 2), axes_world.transpose(1, 0, 2)
         origins, axes_world = _batch_first(origins, batch), _batch_first(axes_world, batch)
         tool_rotation = _batch_first(tool_rotation.transpose(1, 0, 2), batch)
         tool_origin = _batch_first(tool_origin, batch)
         angles = None if turns is None else deviation.placement_rotations_rad()
         return ChainPose(self, rotations, origins, axes_world, tool_rotation, tool_origin,
-                         target_shifts, angles, q)
+                         target_shifts, angles, q, (origins_last, axes_last))
 
     @staticmethod
     def _along(columns: np.ndarray, vector: np.ndarray) -> np.ndarray:
@@ -260,6 +261,9 @@ class ChainPose:
         turn_angles: Shape (..., n, 2), the deviation's placement rotations [rad], or None.
         joint_values: Shape (..., n), the values the joints turned (slid) by: the commanded ones
             plus the deviation's zero offsets, in [rad] ([m] for slides); None if not given.
+        frames_components_first: ``(origins, axes)`` again, each of shape (3, n, N) for the
+            flattened batch N, as the forward kinematics computed them (products along the
+            batch run several times faster in this layout), or None.
 
     What is derived from the pose (a point, a point's joint Jacobian) is kept with it by
     :meth:`derived`: B, dB/dq, the compliance columns and the planners' penalty all need the same
@@ -275,6 +279,7 @@ class ChainPose:
     target_shifts_mm: np.ndarray | None = None
     turn_angles: np.ndarray | None = None
     joint_values: np.ndarray | None = None
+    frames_components_first: tuple[np.ndarray, np.ndarray] | None = None
     _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def derived(self, key: tuple, compute):
