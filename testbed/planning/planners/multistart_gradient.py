@@ -133,8 +133,8 @@ def _keep_distinct(q, commanded, best_q, rounded):
     whether each plan holds every pose once (a start whose best plan does not is never kept)."""
     for _ in range(q.shape[1]):
         clash = shared_poses(commanded)
-        if not clash.any():
-            break
+        if not clash.any():  # the common case: no pose shared, so every plan is distinct
+            return q, commanded, np.ones(q.shape[0], dtype=bool)
         clash &= ~np.all(q == best_q, axis=-1)  # a pose at its best plan's value stays there
         if not clash.any():
             break
