@@ -10,6 +10,7 @@ from testbed.estimator.geometric_jacobian import (
     geometric_jacobian,
     geometric_jacobian_derivative,
     identification_jacobian,
+    point_jacobian,
 )
 from testbed.robot.parameters import Deviation, parameter_set
 from testbed.robot.perturbation import perturb_spec
@@ -67,3 +68,15 @@ def test_chunked_and_single_pass_jacobians_are_identical(robot, chain, rng):
 def test_compliances_have_no_geometric_jacobian(chain):
     with pytest.raises(KeyError, match="elastostatic matrix"):
         geometric_jacobian(chain.forward(np.zeros(6)), "paper9+k2")
+
+
+def test_a_poses_point_jacobian_is_kept_read_only_and_equals_the_cross_products(chain, rng):
+    pose = chain.forward(rng.uniform(-np.pi, np.pi, size=(7, chain.n_joints)))
+    v, w = point_jacobian(pose)
+    again, _ = point_jacobian(pose)
+    assert again is v and not v.flags.writeable
+    with pytest.raises(ValueError):
+        v[0, 0, 0] = 0.0  # a caller cannot change what the next one reads
+    arms = pose.point("smr")[:, None, :] - pose.origins  # p - o_j, the definition
+    np.testing.assert_allclose(v, np.cross(pose.axes, arms), rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(w, pose.axes)
