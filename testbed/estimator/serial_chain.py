@@ -54,25 +54,29 @@ def _turned_columns(columns: np.ndarray, local: np.ndarray) -> np.ndarray:
     return np.stack([sum(local[l, k] * columns[l] for l in range(3)) for k in range(3)])
 
 
-def _hinge_turn(columns: np.ndarray, axis: np.ndarray, s: np.ndarray, c: np.ndarray):
-    """The columns of ``R @ Rot(axis, angle)`` given sin and cos of the angles (N,), batch-last.
+def _hinge_turn(columns: np.ndarray, axis: np.ndarray, aligned, s: np.ndarray, c: np.ndarray,
+                out: np.ndarray) -> np.ndarray:
+    """The columns of ``R @ Rot(axis, angle)`` given sin and cos of the angles (N,), batch-last,
+    written to ``out`` (3, 3, N) and returned.
 
-    Industrial arms turn about coordinate axes of their link frames, where the product only mixes
-    two columns; any other axis goes through Rodrigues' formula.
+    Industrial arms turn about coordinate axes of their link frames (``aligned``: the axis' index
+    and sign, else None), where the product only mixes two columns; any other axis goes through
+    Rodrigues' formula.
     """
-    aligned = np.flatnonzero(np.abs(axis) == 1.0)
-    if aligned.size == 1:
-        i = int(aligned[0])
-        s = s * axis[i]
+    if aligned is not None:
+        i, sign = aligned
         u, v = (i + 1) % 3, (i + 2) % 3
-        out = np.empty_like(columns)
+        s = s if sign > 0 else -s
         out[i] = columns[i]
-        out[u] = c * columns[u] + s * columns[v]
-        out[v] = c * columns[v] - s * columns[u]
+        np.multiply(c, columns[u], out=out[u])
+        out[u] += s * columns[v]
+        np.multiply(c, columns[v], out=out[v])
+        out[v] -= s * columns[u]
         return out
     k = _skew(axis)
     local = (np.eye(3)[..., None] + s * k[..., None] + (1.0 - c) * (k @ k)[..., None])
-    return _turned_columns(columns, local)
+    out[...] = _turned_columns(columns, local)
+    return out
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays
@@ -139,6 +143,15 @@ class SerialChain:
         return len(self.axes)
 
     @functools.cached_property
+    def _aligned_axes(self) -> tuple:
+        """Each joint's axis as (index, sign) where it is a coordinate axis, else None."""
+        aligned = []
+        for axis in self.axes:
+            hits = np.flatnonzero(np.abs(axis) == 1.0)
+            aligned.append((int(hits[0]), float(axis[hits[0]])) if hits.size == 1 else None)
+        return tuple(aligned)
+
+    @functools.cached_property
     def _identity_placement(self) -> tuple[bool, ...]:
         return tuple(bool(np.array_equal(r, np.eye(3))) for r in self.placement_rotation[:-1])
 
@@ -194,14 +207,17 @@ class SerialChain:
                 turn = np.broadcast_to(turns[j], batch + (3, 3)).reshape(size, 3, 3)
                 columns = _turned_columns(columns, np.moveaxis(turn, 0, -1))
             origins[j] = origin
+            aligned = self._aligned_axes[j]
             if self.prismatic[j]:
-                axis = self._along(columns, self.axes[j])
-                origin = origin + (MM_PER_M * q_last[j]) * axis
+                axes_world[j] = self._along(columns, self.axes[j])
+                origin = origin + (MM_PER_M * q_last[j]) * axes_world[j]
+                rotations[j] = columns
             else:
-                columns = _hinge_turn(columns, self.axes[j], s[j], c[j])
-                axis = self._along(columns, self.axes[j])
-            rotations[j] = columns
-            axes_world[j] = axis
+                columns = _hinge_turn(columns, self.axes[j], aligned, s[j], c[j], rotations[j])
+                if aligned is None:
+                    axes_world[j] = self._along(columns, self.axes[j])
+                else:  # the turned frame keeps its axis column
+                    np.multiply(columns[aligned[0]], aligned[1], out=axes_world[j])
         tool_origin = origin + self._along(columns, translations[n])
         tool_rotation = _turned_columns(columns, self.placement_rotation[n])
         rotations = _batch_first(rotations.transpose(0, 2, 1, 3), batch)
@@ -216,10 +232,9 @@ class SerialChain:
     @staticmethod
     def _along(columns: np.ndarray, vector: np.ndarray) -> np.ndarray:
         """R v for R's batch-last columns (3, 3, N) and v (3,) or batch-last (3, N): (3, N)."""
-        if vector.ndim == 1:
-            if not vector.any():
-                return np.zeros(columns.shape[1:])
-            return (vector @ columns.reshape(3, -1)).reshape(columns.shape[1:])
+        if vector.ndim == 1:  # a placement's offset or axis: mostly along one coordinate
+            terms = [columns[k] * vector[k] for k in range(3) if vector[k] != 0.0]
+            return sum(terms[1:], terms[0]) if terms else np.zeros(columns.shape[1:])
         return sum(vector[k] * columns[k] for k in range(3))
 
     def _turns(self, deviation: Deviation) -> list[np.ndarray | None]:
