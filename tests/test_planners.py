@@ -119,7 +119,8 @@ def test_too_few_experiments_fail_with_the_minimum():
 
 
 def test_constraints_that_admit_no_pose_fail_with_what_to_relax():
-    with pytest.raises(PlanningError, match="relax"):
+    with pytest.raises(PlanningError, match=r"C4 SMR height fails on (\d+) of \1 .*rules out the "
+                                             r"most: lower \[constraints\] min_smr_height_mm"):
         PlanningProblem(on_kr270("geometric"), 6, constraints=Constraints(min_smr_height_mm=10_000.0))
 
 
