@@ -5,7 +5,9 @@ plus ``--only NAME ...``. Each experiment's wall time, the machine's load averag
 (other work on the machine slows it down) and the total go to ``runtime.json`` in the results
 folder (the report quotes them); the report is then rebuilt from the CSVs. With ``--only``, the
 other experiments' records of an earlier run at the same settings are kept, and the total is the
-sum of the experiments' times.
+sum of the experiments' times. An experiment of an optional peer that is not installed
+(its module's ``unavailable()`` says why) is skipped with that message, and listed under
+``skipped`` in runtime.json.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from testbed.cli.common import reports_errors
 # Cheap ones first, so that a failure surfaces early; Table 1-3 (the longest) last.
 EXPERIMENTS = ("table4_repetition", "figure1_ga", "figure2_hybrid", "unmodelled_errors",
                "frames_and_tracker", "real_style", "cell_constraints", "criteria_comparison",
-               "table1_efficiency")
+               "peer_figaroh", "table1_efficiency")
 
 
 @reports_errors
@@ -51,15 +53,20 @@ def _run(options, only: list[str]) -> int:
     pin_one_core()
     settings = {"quick": options.quick, "seed": options.seed, "trials": options.trials,
                 "workers": options.workers}
-    times, load = {}, {}
+    times, load, skipped = {}, {}, {}
     start = time.perf_counter()
     for name in only:
         print(f"{name}: {'quick' if options.quick else 'full'} budgets -> {options.out}", flush=True)
         load[name] = round(os.getloadavg()[0], 2)
         begin = time.perf_counter()
         module = importlib.import_module(f"experiments.{name}")
-        with IntervalProgress(name):
-            module.run(_options_of(module, options))
+        missing = getattr(module, "unavailable", lambda: None)()
+        if missing is not None:
+            skipped[name] = missing
+            print(f"{name}: skipped: {missing}", flush=True)
+        else:
+            with IntervalProgress(name):
+                module.run(_options_of(module, options))
         times[name] = round(time.perf_counter() - begin, 1)
         record_results(options.out)  # a run killed later still knows these files as its own
         print(f"{name}: {times[name]:.1f} s", flush=True)
@@ -75,6 +82,7 @@ def _run(options, only: list[str]) -> int:
         "load_average_at_start": {n: load.get(n) for n in order}, **settings,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),
         "machine": platform.machine(), "code_commit": _commit(),
+        **({"skipped": skipped} if skipped else {}),
     })
     from experiments import report
 

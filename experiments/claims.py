@@ -350,7 +350,12 @@ CLAIMS: tuple[Callable[[dict], Claim], ...] = (
 
 
 def claims(tables: dict) -> list[Claim]:
-    return [check(tables) for check in CLAIMS]
+    """Every claim's check, then the optional peer's where its tables are there
+    (:mod:`experiments.peer_report`)."""
+    from experiments.peer_report import PEER_CLAIMS
+
+    peer = [check(tables) for check in PEER_CLAIMS]
+    return [check(tables) for check in CLAIMS] + [c for c in peer if c is not None]
 
 
 def _factorization_gap(t4: pd.DataFrame, m: int, m0: int) -> float:

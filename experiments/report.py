@@ -50,7 +50,11 @@ trials, with its 95 % interval) of the plan in the row.
 def load(out: Path) -> dict[str, pd.DataFrame]:
     """Every table the report reads, by name (CSV files in ``out``), and ``runtime`` (the
     runner's record, empty without one)."""
+    from experiments import peer_report
+
     tables = {name: pd.read_csv(out / f"{name}.csv") for name in TABLES}
+    tables |= {name: pd.read_csv(out / f"{name}.csv") for name in peer_report.TABLES
+               if (out / f"{name}.csv").is_file()}  # an optional peer's, when it ran
     runtime_path = out / "runtime.json"
     tables["runtime"] = (json.loads(runtime_path.read_text(encoding="utf-8"))
                          if runtime_path.is_file() else {})
@@ -59,12 +63,15 @@ def load(out: Path) -> dict[str, pd.DataFrame]:
 
 def build_paper_report(out: Path) -> str:
     """The text of REPORT.md from the tables in ``out`` (and runtime.json if present)."""
+    from experiments import peer_report
+
     t = load(out)
     runtime = t["runtime"]
     parts = [HEADER, runtime_section(runtime), "## The paper's claims, tested\n",
              markdown_table(pd.DataFrame([c.__dict__ for c in claims(t)])), "",
              table1_section(t), tables23_section(t), table4_section(t), figures_section(t),
              criteria_section(t), unmodelled_section(t), frames_section(t), cell_section(t),
+             peer_report.peer_section(t),
              DIFFERENCES.format(**differences_values(t), trials=runtime.get("trials", "the"))]
     return "\n".join(parts).rstrip() + "\n"
 
