@@ -20,7 +20,9 @@ On every robot of ``assets/`` (FIGAROH reads the MJCF through ``pinocchio.buildM
   recomputed by the testbed and its Monte-Carlo error at the test pose against one drawn truth
   per robot, with its 95 % interval. Each planner runs in a process of its own on one core:
   its wall and CPU time, and that process's peak resident memory (``ru_maxrss``) beside its peak
-  before planning (imports, robot and pool).
+  before planning (imports, robot and pool). With ``--workers`` W > 1 (0 = every core), W
+  robots are planned at a time, so each planner shares the cores with the others' (as it does
+  with any other work on the machine).
 
 FIGAROH is optional: without it the experiment is skipped, and says how to install it.
 ``--quick`` plans on the KR 270 alone, from a pool of ``QUICK_POOL``, at m = 12 and the IROC count.
@@ -32,7 +34,8 @@ from __future__ import annotations
 
 import math
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+import os
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
@@ -70,11 +73,13 @@ def run(options) -> list[str]:
     if missing is not None:
         raise PeerMissing(f"{missing}; nothing was written")
     robots = ROBOTS[:1] if options.quick else ROBOTS
-    parameters, plans = [], []
-    for path in robots:
-        parameters_row, plan_rows = _robot(path, options)
-        parameters.append(parameters_row)
-        plans.extend(plan_rows)
+    # robots side by side on ``--workers`` (their planners run in processes of their own; the
+    # threads wait on those and judge the plans), the table in the order of ROBOTS
+    workers = min(options.workers or os.cpu_count() or 1, len(robots))
+    with ThreadPoolExecutor(workers) as threads:
+        done = list(threads.map(lambda path: _robot(path, options), robots))
+    parameters = [row for row, _ in done]
+    plans = [row for _, rows in done for row in rows]
     return (write_table(options.out, "peer_figaroh_parameters", pd.DataFrame(parameters),
                         "FIGAROH's base parameters beside the testbed's (base frame and tip "
                         "unknown, position measured)")
