@@ -25,6 +25,7 @@ TABLES = {
     "frames_and_tracker": ("frames_and_tracker",),
     "real_style": ("real-style/real_style",),  # in its own subfolder (FOLDER)
     "cell_constraints": ("cell_constraints", "cell_constraints_poses", "cell_criteria"),
+    "peer_figaroh": ("peer_figaroh_parameters", "peer_figaroh_plans"),  # with FIGAROH installed
 }
 
 
@@ -41,6 +42,13 @@ def table(out, name):
 
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 def test_each_experiment_writes_a_csv_and_a_markdown_table(quick, experiment):
+    import json
+
+    skipped = json.loads((quick / "runtime.json").read_text(encoding="utf-8")).get("skipped", {})
+    if experiment in skipped:  # an optional peer that is not installed: its message, no table
+        assert "pip install --no-deps figaroh==1.0.2" in skipped[experiment]
+        assert not any((quick / f"{name}.csv").exists() for name in TABLES[experiment])
+        return
     for name in TABLES[experiment]:
         frame = table(quick, name)
         assert len(frame) > 0
