@@ -51,6 +51,7 @@ from testbed.estimator.geometric_jacobian import (
 from testbed.estimator.measurement_frame import MeasurementFrame, apply_frame
 from testbed.estimator.observation import observation_matrix
 from testbed.estimator.serial_chain import MM_PER_M, ChainPose, SerialChain
+from testbed.estimator.vectors import cross
 from testbed.robot.parameters import Deviation, ParameterSet
 from testbed.robot.robot_model import RobotModel
 from testbed.robot.wrench import Wrench
@@ -280,10 +281,10 @@ def _torque_change(pose: ChainPose, spec, moved: np.ndarray, v, omega, load: Wre
     """
     force, moment = load.force_N, load.moment_Nm
     before = np.arange(pose.chain.n_joints) < spec.index
-    dtau = np.einsum("njc,nc->nj", np.cross(omega, moved[:, None, :]), force) / 1000.0 * before
+    dtau = np.einsum("njc,nc->nj", cross(omega, moved[:, None, :]), force) / 1000.0 * before
     if spec.kind == "rotation":
         rho = pose.turn_direction(spec.index, spec.axis)[:, None, :]
-        after = (np.einsum("njc,nc->nj", np.cross(rho, v), force) / 1000.0
-                 + np.einsum("njc,nc->nj", np.cross(rho, omega), moment))
+        after = (np.einsum("njc,nc->nj", cross(rho, v), force) / 1000.0
+                 + np.einsum("njc,nc->nj", cross(rho, omega), moment))
         dtau = dtau + after * ~before
     return dtau

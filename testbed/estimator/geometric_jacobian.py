@@ -21,6 +21,7 @@ import numpy as np
 
 from testbed.errors import ParameterError
 from testbed.estimator.serial_chain import MM_PER_M, ChainPose
+from testbed.estimator.vectors import cross
 from testbed.robot.parameters import ParameterSet
 
 
@@ -85,7 +86,7 @@ def geometric_jacobian(pose: ChainPose, parameters, point: str = "smr") -> np.nd
         if spec.kind == "length":
             columns.append(_shift_column(pose, spec, point))
         elif spec.kind == "rotation":
-            columns.append(np.cross(pose.turn_direction(spec.index, spec.axis),
+            columns.append(cross(pose.turn_direction(spec.index, spec.axis),
                                     p - pose.origins[..., spec.index, :]))
         elif spec.kind == "frame":
             columns.append(_frame_column(spec.axis, p))
@@ -164,7 +165,7 @@ def _frame_column(axis: int, p: np.ndarray) -> np.ndarray:
     Applied to joint columns v (..., n, 3) it gives the derivative of the turn's column."""
     if axis < 3:
         return np.broadcast_to(np.eye(3)[axis], p.shape).copy()
-    return np.cross(np.eye(3)[axis - 3], p)
+    return cross(np.eye(3)[axis - 3], p)
 
 
 def _turn_column_derivative(pose: ChainPose, joint: int, which: int, v, w, point: str):
@@ -173,9 +174,9 @@ def _turn_column_derivative(pose: ChainPose, joint: int, which: int, v, w, point
     rho = pose.turn_direction(joint, which)[..., None, :]
     r = (pose.point(point) - pose.origins[..., joint, :])[..., None, :]
     upstream = (np.arange(n) < joint)[:, None]
-    d_rho = np.cross(w, rho) * upstream
-    d_r = np.where(upstream, np.cross(w, r), v)
-    return np.cross(d_rho, r) + np.cross(rho, d_r)
+    d_rho = cross(w, rho) * upstream
+    d_r = np.where(upstream, cross(w, r), v)
+    return cross(d_rho, r) + cross(rho, d_r)
 
 
 def _geometric(pose: ChainPose, parameters) -> ParameterSet:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from testbed.estimator.serial_chain import MM_PER_M, ChainPose
+from testbed.estimator.vectors import cross
 from testbed.robot.robot_model import RobotModel
 from testbed.robot.tool_mass import ToolMass, check_tool_body
 
@@ -91,7 +92,7 @@ class GravityModel:
         """∂g/∂q, shape (..., n, n), entry [..., j, k] = ∂g_j/∂q_k, in [N*m/rad] (per [m], [N])."""
         angular, moments = self._mass_moments(pose, payload_kg)
         # t[a, b] = γ·(w_a × e_b) = (γ × w_a)·e_b
-        t = np.cross(self.gravity_m_per_s2, angular) @ np.swapaxes(moments, -1, -2)
+        t = cross(self.gravity_m_per_s2, angular) @ np.swapaxes(moments, -1, -2)
         n = t.shape[-1]
         upper = np.arange(n)[:, None] <= np.arange(n)[None, :]
         return -np.where(upper, t, np.swapaxes(t, -1, -2)) / MM_PER_M
@@ -116,18 +117,24 @@ class GravityModel:
         before = (np.arange(n) < i)[:, None]
         if spec.kind == "length":
             moved = mass[..., i, None] * pose.shift_direction(i, spec.axis)
-            change = np.cross(angular, moved[..., None, :]) * before
+            change = cross(angular, moved[..., None, :]) * before
         else:
             rho = pose.turn_direction(i, spec.axis)
-            moved = np.cross(rho, first[..., i, :] - mass[..., i, None] * pose.origins[..., i, :])
-            change = np.where(before, np.cross(angular, moved[..., None, :]),
-                              np.cross(rho[..., None, :], moments))
+            moved = cross(rho, first[..., i, :] - mass[..., i, None] * pose.origins[..., i, :])
+            change = np.where(before, cross(angular, moved[..., None, :]),
+                              cross(rho[..., None, :], moments))
         return -(change @ self.gravity_m_per_s2) / MM_PER_M
 
     def _carried(self, pose: ChainPose, payload_kg):
         """(M, S): the mass each placement 0 … n+1 carries, shape (..., n+2) [kg], and its first
         moment Σ m c, shape (..., n+2, 3) [kg*mm]: placement j <= n-1 carries joint j's link and
-        everything after it, the tool frame's (n) the point masses, the SMR's (n+1) the payload."""
+        everything after it, the tool frame's (n) the point masses, the SMR's (n+1) the payload.
+        Without a payload, kept with the pose: g, ∂g/∂q and every parameter's ∂g/∂x need it."""
+        if payload_kg is None:
+            return pose.derived(("gravity carried", self), lambda: self._carried_by(pose, None))
+        return self._carried_by(pose, payload_kg)
+
+    def _carried_by(self, pose: ChainPose, payload_kg):
         slides = pose.chain.prismatic
         body_origins = pose.origins
         if slides.any():  # a slide's body has moved along its axis from the joint frame's origin
@@ -151,12 +158,18 @@ class GravityModel:
         return mass, first
 
     def _mass_moments(self, pose: ChainPose, payload_kg):
-        """(w, e): the joints' angular motion (..., n, 3) and mass moments e_j (..., n, 3)."""
+        """(w, e): the joints' angular motion (..., n, 3) and mass moments e_j (..., n, 3); kept
+        with the pose without a payload."""
+        if payload_kg is None:
+            return pose.derived(("gravity moments", self), lambda: self._moments_of(pose, None))
+        return self._moments_of(pose, payload_kg)
+
+    def _moments_of(self, pose: ChainPose, payload_kg):
         n = pose.chain.n_joints
         mass, first = self._carried(pose, payload_kg)
         carried = mass[..., :n, None]
-        moments = np.cross(pose.axes, first[..., :n, :] - carried * pose.origins)
-        angular = pose.axes
+        moments = cross(pose.axes, first[..., :n, :] - carried * pose.origins)
+        angular = pose.axes.view()  # a view: keeping it read-only leaves the pose's own writable
         slides = pose.chain.prismatic
         if slides.any():
             moments = np.where(slides[:, None], MM_PER_M * carried * pose.axes, moments)

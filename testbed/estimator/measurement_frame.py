@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from testbed.errors import InputError
+from testbed.estimator.vectors import cross
 from testbed.robot.parameters import ParameterSet
 from testbed.scenario.tracker import TrackerSpec, xyz_rotation
 
@@ -126,9 +127,9 @@ def apply_frame(frame: MeasurementFrame, params: ParameterSet, values: np.ndarra
     z_turned = np.einsum("nij,nj->ni", turns[2], positions_mm)
     yz_turned = np.einsum("nij,nj->ni", turns[1], z_turned)
     columns = {0: eye[0], 1: eye[1], 2: eye[2],
-               3: np.cross(eye[0], np.einsum("nij,nj->ni", rot, positions_mm)),
-               4: np.einsum("nij,nj->ni", turns[0], np.cross(eye[1], yz_turned)),
-               5: np.einsum("nij,nj->ni", turns[0] @ turns[1], np.cross(eye[2], z_turned))}
+               3: cross(eye[0], np.einsum("nij,nj->ni", rot, positions_mm)),
+               4: np.einsum("nij,nj->ni", turns[0], cross(eye[1], yz_turned)),
+               5: np.einsum("nij,nj->ni", turns[0] @ turns[1], cross(eye[2], z_turned))}
     for col in np.flatnonzero(frame_mask):
         jac[..., col] = columns[params.specs[col].axis]
     return out, np.einsum("ji,njp->nip", frame.rotation, jac)

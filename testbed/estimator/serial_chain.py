@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from testbed.errors import ModelFileError
+from testbed.estimator.vectors import cross
 from testbed.robot.parameters import Deviation, ParameterSpace
 from testbed.robot.pinocchio_model import pinocchio_joint_axis
 from testbed.robot.robot_model import SMR_SITE, RobotModel
@@ -349,7 +350,7 @@ class ChainPose:
         if self.turn_angles is None:
             return frame @ v
         alpha = self.turn_angles[..., joint, 0, None]
-        return np.einsum("...ij,...j->...i", frame, np.cos(alpha) * v + np.sin(alpha) * np.cross(u, v))
+        return np.einsum("...ij,...j->...i", frame, np.cos(alpha) * v + np.sin(alpha) * cross(u, v))
 
 
 def _frame_placement(model, name: str, last_joint: int):

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from testbed.estimator.serial_chain import SerialChain
+from testbed.estimator.vectors import cross
 
 _DOWN = np.array([0.0, 0.0, -1.0])
 
@@ -46,7 +47,7 @@ def _aim_joint(chain: SerialChain, q_rad: np.ndarray, joint: int, direction, tar
     v, d = direction(pose), target(pose)
     along = np.sum(v * omega, axis=-1, keepdims=True) * omega
     across = v - along
-    c1, c2 = np.sum(d * across, -1), np.sum(d * np.cross(omega, across), -1)
+    c1, c2 = np.sum(d * across, -1), np.sum(d * cross(omega, across), -1)
     rho, psi = np.hypot(c1, c2), np.arctan2(c2, c1)
     kappa = (np.cos(half_angle_rad) - np.sum(d * along, -1)) / np.where(rho > 0, rho, 1.0)
     window = np.arccos(np.clip(kappa, -1.0, 1.0))  # half-width; π where every turn holds

@@ -35,6 +35,7 @@ from testbed.estimator.arm_weight import ArmWeight
 from testbed.estimator.geometric_jacobian import point_jacobian
 from testbed.estimator.information import blind_plans, information_condition_number
 from testbed.estimator.observation import observation_matrix, observation_matrix_derivative
+from testbed.estimator.vectors import cross
 from testbed.estimator.weighting import criterion_sigma_mm, whiten, whitening_at
 from testbed.planning.acceptance_margin import AcceptanceMargin
 from testbed.planning.problem import LOAD_DIRECTION, PlanningProblem
@@ -285,7 +286,7 @@ class Objective:
         if self.loaded:
             z_tool = pose.tool_rotation[:, :, 2]
             tilt = self._cos_tilt + z_tool[:, 2]  # g3 = cos(tilt_max) - (-z_tool · e_z)
-            dtilt = np.cross(w, z_tool[:, None, :])[:, :, 2]
+            dtilt = cross(w, z_tool[:, None, :])[:, :, 2]
             ht = tilt / _TILT_SCALE + _PENALTY_MARGIN
             at = np.maximum(ht, 0.0)
             if self.problem.loads_required:
@@ -317,7 +318,7 @@ def _incidence_cosine(pose, axis, head_mm, v, w, dg):
     r = np.linalg.norm(beam, axis=-1)
     u = beam / r[:, None]
     along = np.einsum("nkc,nc->nk", v, u)
-    dcos = (np.einsum("nkc,nc->nk", np.cross(w, a[:, None, :]), u)
+    dcos = (np.einsum("nkc,nc->nk", cross(w, a[:, None, :]), u)
             - (np.einsum("nkc,nc->nk", v, a) - along * np.sum(a * u, -1)[:, None]) / r[:, None])
     dg.append(-dcos)
     return np.sum(a * u, axis=-1)
