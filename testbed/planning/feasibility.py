@@ -91,9 +91,16 @@ class Feasibility:
     def has_cell(self) -> bool:
         return self.cell is not None
 
-    def cell_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None) -> np.ndarray:
+    def cell_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None,
+                      needed: int | None = None) -> np.ndarray:
         """Whether each configuration (..., n) keeps C5-C7 with margin in the cell, shape (...);
-        all True without a cell: see :meth:`cell_margins`."""
+        all True without a cell: see :meth:`cell_margins`.
+
+        With ``needed``, the margins are computed in the configurations' order only until that
+        many are kept, and the configurations after the last of them are marked False unchecked:
+        what a sampler that keeps the first ``needed`` asks for (the margins are most of a cell
+        check's cost).
+        """
         q = np.asarray(q_rad, dtype=float)
         if self.cell is None:
             return np.ones(q.shape[:-1], dtype=bool)
@@ -105,8 +112,17 @@ class Feasibility:
         # with every margin): a pose that fails at the sag cannot keep a margin either.
         standing = flat + self.joint_deflection_rad(flat, force)
         kept = _checker(self.robot, self.cell, self.tracker).feasible(standing)
-        if kept.any():
-            kept[kept] = self.cell_margins(flat[kept], None if force is None else force[kept]).kept
+        candidates = np.flatnonzero(kept)
+        kept[:] = False
+        start, found = 0, 0
+        while start < len(candidates) and (needed is None or found < needed):
+            size = len(candidates) if needed is None else max(32, 2 * (needed - found))
+            rows = candidates[start : start + size]
+            kept[rows] = self.cell_margins(flat[rows], None if force is None else force[rows]).kept
+            found += int(kept[rows].sum())
+            start += size
+        if needed is not None and found > needed:  # only the first ``needed`` count as checked
+            kept[candidates[np.cumsum(kept[candidates]) > needed]] = False
         return kept.reshape(q.shape[:-1])
 
     def cell_margins(self, q_rad: np.ndarray, force_N: np.ndarray | None = None,
@@ -198,9 +214,11 @@ class Feasibility:
             parts.append(np.stack([low - up, up - high], axis=-1))
         return np.concatenate(parts, axis=-1)
 
-    def is_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None, tol: float = 0.0):
+    def is_feasible(self, q_rad: np.ndarray, force_N: np.ndarray | None = None, tol: float = 0.0,
+                    needed: int | None = None):
         """Whether each experiment satisfies every constraint, shape (...): C1-C4, then the
-        robot's collision model, or C5-C7 with a cell."""
+        robot's collision model, or C5-C7 with a cell (with ``needed``, only the first ``needed``
+        that keep them are marked: :meth:`cell_feasible`)."""
         ok = np.all(self.constraint_values(q_rad, force_N) <= tol, axis=-1)
         if np.any(ok):
             q = np.broadcast_to(np.asarray(q_rad, dtype=float), ok.shape + (self.robot.n_joints,))
@@ -209,7 +227,7 @@ class Feasibility:
                 ok[ok] = self.collision_free(q[ok])
             else:
                 force = None if force_N is None else np.broadcast_to(force_N, ok.shape + (3,))[ok]
-                ok[ok] = self.cell_feasible(q[ok], force)
+                ok[ok] = self.cell_feasible(q[ok], force, needed)
         return ok
 
     def sample_configurations(self, rng: np.random.Generator, n: int, loaded: bool = False,
@@ -247,7 +265,7 @@ class Feasibility:
                               (self.robot.lower_rad, self.robot.upper_rad), rng)
             q = self.robot.round_to_controller(q)
             drawn += batch
-            out.append(q[self.is_feasible(q, force)])
+            out.append(q[self.is_feasible(q, force, needed=n - sum(len(o) for o in out))])
         return np.concatenate(out)[:n]
 
 
