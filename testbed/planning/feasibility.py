@@ -118,7 +118,8 @@ class Feasibility:
         while start < len(candidates) and (needed is None or found < needed):
             size = len(candidates) if needed is None else max(32, 2 * (needed - found))
             rows = candidates[start : start + size]
-            kept[rows] = self.cell_margins(flat[rows], None if force is None else force[rows]).kept
+            kept[rows] = self.cell_margins(flat[rows], None if force is None else force[rows],
+                                           standing_rad=standing[rows]).kept
             found += int(kept[rows].sum())
             start += size
         if needed is not None and found > needed:  # only the first ``needed`` count as checked
@@ -126,18 +127,20 @@ class Feasibility:
         return kept.reshape(q.shape[:-1])
 
     def cell_margins(self, q_rad: np.ndarray, force_N: np.ndarray | None = None,
-                     every_pose: bool = False):
+                     every_pose: bool = False, standing_rad: np.ndarray | None = None):
         """C5-C7 at configurations (N, n) [rad] under forces (N, 3) [N] (None: unloaded), as the
         arm will stand, sagged as the model predicts (:func:`joint_deflection_rad`), with the
         margins and probabilities of :class:`~testbed.cell.margin_check.MarginCheck` against the
         scenario's stated spreads. The standard deviations are computed for the poses that keep
         C5-C7 at the sag (those a planner may keep), or for all with ``every_pose`` (a report);
-        where they are not, they are 0 and the probability of a failing constraint 0."""
+        where they are not, they are 0 and the probability of a failing constraint 0.
+        ``standing_rad``: the sagged configurations where the caller has them already."""
         from testbed.cell.cell_check import CellCheck
         from testbed.cell.margin_check import MarginCheck
 
         q = np.asarray(q_rad, dtype=float)
-        standing = q + self.joint_deflection_rad(q, force_N)
+        standing = (q + self.joint_deflection_rad(q, force_N) if standing_rad is None
+                    else np.asarray(standing_rad, dtype=float))
         check = _checker(self.robot, self.cell, self.tracker).check(standing)
         std = np.zeros((4, len(q)))
         ok = np.ones(len(q), dtype=bool) if every_pose else check.feasible
