@@ -50,12 +50,14 @@ def assert_jacobian_matches_central_differences(model, values, q_rad, wrench, co
     """An estimator model's dp/dX against central differences of its own predictions, column by
     column to 1e-6 of the column's size (steps 1e-4 mm, 1e-7 rad, ``compliance_step``)."""
     _, jac = model.predict_with_jacobian(values, q_rad, wrench)
-    steps = {"mm": 1e-4, "rad": 1e-7}
+    steps_of = {"mm": 1e-4, "rad": 1e-7}
+    steps = np.array([steps_of.get(spec.unit, compliance_step) for spec in model.parameters.specs])
+    # every column's two steps in one batch (2p value sets at every pose), the model vectorised
+    e = np.diag(steps)
+    q = np.asarray(q_rad, dtype=float)
+    stepped = model.predict_mm(np.concatenate([values + e, values - e]).reshape(
+        (2 * len(steps),) + (1,) * (q.ndim - 1) + (len(steps),)), q, wrench)
     for col, spec in enumerate(model.parameters.specs):
-        step = steps.get(spec.unit, compliance_step)
-        e = np.zeros(len(model.parameters))
-        e[col] = step
-        fd = (model.predict_mm(values + e, q_rad, wrench)
-              - model.predict_mm(values - e, q_rad, wrench)) / (2 * step)
+        fd = (stepped[col] - stepped[len(steps) + col]) / (2 * steps[col])
         scale = np.abs(fd).max() + 1e-12
         np.testing.assert_allclose(jac[..., col], fd, rtol=0, atol=1e-6 * scale, err_msg=spec.name)
