@@ -34,10 +34,14 @@ def rng():
     return np.random.default_rng(20261214)
 
 
-# --- the quick experiments, run beside the rest of the suite ------------------------------------
-# Running every experiment at --quick budgets (tests/test_experiments.py) is the suite's longest
-# piece. So it starts in the background as early as the suite knows it will be needed, and the
-# tests that read its tables wait for it (with the hang guard) when they come:
+# --- the quick study: every experiment at --quick budgets ---------------------------------------
+# Running every experiment at --quick budgets (tests/test_experiments.py, test_real_style.py) takes
+# about as long as the rest of the suite together, so its tests carry the marker ``study`` (every
+# test that reads the ``quick_experiments`` fixture) and run as their own command, ``pytest -m
+# study``: the plain ``pytest`` (pyproject.toml: ``-m "not study"``) leaves them out, and CI runs
+# both (.ci/run). Where the study's tests are selected, the study starts in the background as
+# early as the suite knows it will be needed, and the tests that read its tables wait for it
+# (with the hang guard) when they come:
 # - on one process, as soon as tests that read those tables are collected; those tests then run
 #   last, and the run has used the other core meanwhile;
 # - under pytest-xdist (the suite's default, pyproject.toml), in the controller at the start, since
@@ -62,19 +66,32 @@ def pytest_configure_node(node):  # xdist's hook, on the controller, for each wo
         node.workerinput["testbed_quick_experiments"] = str(started[1])
 
 
+@pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects by the marker it adds
 def pytest_collection_modifyitems(session, config, items):
     readers = [item for item in items if "quick_experiments" in getattr(item, "fixturenames", ())]
-    if not readers:
+    for item in readers:
+        item.add_marker(pytest.mark.study)
+    if not readers or not _selects_the_study(config):
         return
     items[:] = [item for item in items if item not in readers] + readers
     if not hasattr(config, "workerinput"):
         config.stash[_QUICK] = _start_quick_experiments()
 
 
+def _selects_the_study(config) -> bool:
+    """Whether ``-m`` asks for the study's tests (``pytest -m study``); the default ``not study``
+    and an expression that does not name it leave them out."""
+    expression = config.getoption("markexpr", "") or ""
+    return "study" in expression and "not study" not in expression
+
+
 def _reads_the_tables(config) -> bool:
-    """Whether the session may run tests/test_experiments.py (the controller does not collect)."""
+    """Whether the session may run the study's tests (the controller does not collect)."""
+    if not _selects_the_study(config):
+        return False
     args = [arg for arg in config.args if not arg.startswith("-")]
-    return not args or any("test_experiments" in arg or Path(arg).is_dir() for arg in args)
+    return not args or any("test_experiments" in arg or "test_real_style" in arg
+                           or Path(arg).is_dir() for arg in args)
 
 
 def _start_quick_experiments():
