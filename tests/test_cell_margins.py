@@ -22,7 +22,11 @@ from testbed.truth.simulated_robot import SimulatedRobot
 from testbed.truth.true_cell import drawn_cell_checks
 from testbed.truth.true_robot import TrueRobot
 
-EXAMPLE_PLAN = Path(__file__).resolve().parents[1] / "results" / "example-cell" / "plan.csv"
+# The cell example's plan as planned before the margins (python -m testbed.campaign --scenario cell
+# --m 12, seed 0, without them): its poses sit on the nominal constraints. The committed example
+# (results/example-cell) is planned with the margins.
+EXAMPLE_PLAN = Path(__file__).resolve().parent / "cell_plan_without_margins.csv"
+MARGINED_EXAMPLE = Path(__file__).resolve().parents[1] / "results" / "example-cell" / "plan.csv"
 TRUTHS = 50
 # Five poses of a plan made with the margins (plan --scenario cell --m 12 --planner hybrid
 # --budget 4 --seed 0, rows 1, 2, 4, 6, 11): each sits on its margin, kept with 0.990-0.992.
@@ -81,7 +85,7 @@ def test_the_linearised_spread_of_each_margin_is_the_drawn_truths(cell):
 
 
 def test_the_probabilities_are_the_share_of_truths_that_keep_each_pose(cell):
-    """The example's plan, made without margins: 12 poses x 50 truths. Its mean predicted
+    """The plan made without margins: 12 poses x 50 truths. Its mean predicted
     probability (0.79) against the share kept: binomial σ of 600 independent draws 0.017; the
     registration shared by a truth's poses about doubles it, so ±0.08 is over 2.3 of those."""
     predicted = cell["predicted"][0].pose_probability
@@ -94,13 +98,21 @@ def test_the_probabilities_are_the_share_of_truths_that_keep_each_pose(cell):
 def test_poses_planned_with_margins_keep_the_cell_in_the_drawn_truths(cell):
     """Five poses on their margins (each kept with 0.990-0.992 as predicted), 50 truths: 250
     pose-truths, 2.5 failures expected; more than 9 has a binomial probability below 0.001 (the
-    shared registration widens it a little), while the example's unmargined poses lose 20 %."""
+    shared registration widens it a little), while the unmargined plan's poses lose 20 %."""
     predicted = cell["predicted"][1]
     assert predicted.kept.all() and predicted.pose_probability.max() < 0.993
     failing = sum(int((~check.feasible).sum()) for check in cell["truths"][1])
     assert failing <= 9
     unmargined = sum(int((~check.feasible).sum()) for check in cell["truths"][0])
     assert unmargined > 0.1 * TRUTHS * len(cell["example"])
+
+
+def test_the_committed_cell_example_is_planned_with_the_margins(cell):
+    """results/example-cell: every pose kept with at least the scenario's 0.99 as predicted (its
+    1,000 drawn cells: README, 99.87 % of pose-truths kept)."""
+    plan = PoseSet.read_csv(MARGINED_EXAMPLE, KR270)
+    predicted = cell["feasibility"].cell_margins(plan.q_rad, plan.wrench.force_N, every_pose=True)
+    assert predicted.kept.all() and predicted.pose_probability.min() >= 0.99
 
 
 def test_the_keep_probability_is_a_probability_named_in_the_refusal(tmp_path):

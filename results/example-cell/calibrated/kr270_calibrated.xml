@@ -8,12 +8,12 @@
   Held at nominal, merged into identified parameters: base.z_mm into d1, base.rot_z_rad into theta1, smr.y_mm into theta6, smr.z_mm into d6.
   
   Joint stiffness [N*m/rad] ([N/m] for a slide), 1/k of the identified compliance k; inf: held rigid (its compliance not identified):
-    a1 inf, a2 3345097.1928270804, a3 2461979.786196852, a4 270057.84439938655, a5 300927.3646497637, a6 114553.70014437243.
+    a1 inf, a2 3331657.6276684096, a3 2529460.1366856974, a4 264778.2235166051, a5 303964.7523385041, a6 329440.8366598401.
   Here the gain kp of each joint's position actuator (ctrl: the commanded model angle; the actuator holds kp (ctrl - q)) and testbed:stiffness_Nm_per_rad; a rigid joint's actuator keeps the original file's gain, a servo.
   
-  Weight: gravity [0.0, 0.0, -9.81] [m/s^2] in the base frame; the calibration tool's 5.0 kg at [100.0, 0.0, 250.0] [mm] in tool0, replacing that body's mass and centre of mass (its rotational inertia kept); the weight compensator on a2, a torsion spring applying -777.8349 + -2188.62815 (q - -1.5715045291512304) [N*m] at joint value q (the joint's stiffness and springref).
+  Weight: gravity [0.0, 0.0, -9.81] [m/s^2] in the base frame; the calibration tool's 5.0 kg at [100.0, 0.0, 250.0] [mm] in tool0, replacing that body's mass and centre of mass (its rotational inertia kept); the weight compensator on a2, a torsion spring applying -777.8349 + -2188.62815 (q - -1.5714912483142496) [N*m] at joint value q (the joint's stiffness and springref).
   
-  Tracker: the body 'tracker' of the scene file beside this one, the tracker frame at its identified placement in the base frame (4x4, [mm]): [[ 9.9998756070889572e-01, -3.6330743784725670e-05, -4.9876956151405343e-03,  3.4840536841128146e+03], [ 1.3552886684487346e-20,  9.9997347218884736e-01, -7.2838807362930616e-03, -2.0213736470671320e+03], [ 4.9878279312979574e-03,  7.2837901299802150e-03,  9.9996103322773022e-01,  1.5027125105706266e+03], [ 0.0000000000000000e+00,  0.0000000000000000e+00,  0.0000000000000000e+00,  1.0000000000000000e+00]].
+  Tracker: the body 'tracker' of the scene file beside this one, the tracker frame at its identified placement in the base frame (4x4, [mm]): [[ 9.9998755698741426e-01, -3.6312899748871281e-05, -4.9884418124466643e-03,  3.4840516845942293e+03], [ 0.0000000000000000e+00,  9.9997350616759684e-01, -7.2792144413490641e-03, -2.0213593677543333e+03], [ 4.9885739788895923e-03,  7.2791238659921575e-03,  9.9996106348467428e-01,  1.5027245916583352e+03], [ 0.0000000000000000e+00,  0.0000000000000000e+00,  0.0000000000000000e+00,  1.0000000000000000e+00]].
 -->
   <!--
     KUKA KR 270 R2700 ultra, kinematics from docs/robot.md (see README.md here).
@@ -81,7 +81,7 @@
       <geom class="visual_dark" type="box" size="0.5 0.5 0.02" pos="0 0 0.02" />
       <geom class="visual_dark" type="cylinder" size="0.42 0.1" pos="0 0 0.1" />
       <geom class="collision" size="0.5 0.5 0.1" pos="0 0 0.1" />
-      <body name="link_1" pos="0.0 0.0 0.6795203233295459" quat="0.9999913532411118 0.0 0.0 -0.004158538566606175">
+      <body name="link_1" pos="0.0 0.0 0.6795180103126869" quat="0.9999913664503598 0.0 0.0 -0.004155360964119138">
         <inertial pos="0.1 0 -0.25" mass="400" diaginertia="35 40 30" />
         <joint name="a1" class="a1" />
         <geom class="visual" type="cylinder" size="0.4 0.09" pos="0 0 -0.385" />
@@ -91,14 +91,14 @@
         <geom class="collision" size="0.4 0.4 0.09" pos="0 0 -0.385" />
         <geom class="collision" size="0.395 0.26 0.23" pos="0.055 0 -0.12" />
         <geom class="collision" size="0.13 0.12 0.13" pos="0.25 -0.36 0" />
-        <body name="link_2" pos="0.34953210025651066 0.0 0.0" quat="0.9999999373061784 0.0 0.00035410117076689054 0.0">
+        <body name="link_2" pos="0.3495709091724022 0.0 0.0" quat="0.9999999396355108 0.0 0.00034746075268506956 0.0">
           <inertial pos="0.5 0 0" mass="220" diaginertia="3 30 30" />
-          <joint name="a2" class="a2" stiffness="2188.62815" springref="-1.926902909639026" />
+          <joint name="a2" class="a2" stiffness="2188.62815" springref="-1.9268896288020452" />
           <geom class="visual" type="cylinder" size="0.22 0.14" pos="0 0.14 0" zaxis="0 1 0" />
           <geom class="visual" type="box" size="0.5 0.11 0.15" pos="0.575 0.17 0" />
           <geom class="visual" type="cylinder" size="0.2 0.13" pos="1.15 0.14 0" zaxis="0 1 0" />
           <geom class="collision" size="0.785 0.14 0.22" pos="0.565 0.14 0" />
-          <body name="link_3" pos="1.150396932023317 0.0 0.0" quat="0.9999999963191119 0.0 8.580079478853082e-05 0.0">
+          <body name="link_3" pos="1.1503460799583325 0.0 0.0" quat="0.9999999943755723 0.0 0.0001060606212505309 0.0">
             <inertial pos="0.2 0 -0.03" mass="180" diaginertia="6 12 12" />
             <joint name="a3" class="a3" />
             <geom class="visual" type="box" size="0.22 0.18 0.2" pos="0.05 -0.02 0" />
@@ -110,7 +110,7 @@
             <geom class="collision" size="0.325 0.18 0.2" pos="-0.055 -0.02 0" />
             <geom class="collision" size="0.2 0.17 0.17" pos="0.45 0 -0.041" />
             <geom class="collision" size="0.11 0.14 0.11" pos="0.05 -0.26 0" />
-            <body name="link_4" pos="1.2004317982812116 0.0 -0.04101449183945343" quat="0.9999999118306623 -0.00041992697906904604 0.0 0.0">
+            <body name="link_4" pos="1.2004185257167428 0.0 -0.040969849682992145" quat="0.9999999086872239 -0.00042734710009512025 0.0 0.0">
               <inertial pos="-0.35 0 0" mass="80" diaginertia="1 4 4" />
               <joint name="a4" class="a4" />
               <geom class="visual" type="cylinder" size="0.14 0.28" pos="-0.47 0 0" zaxis="1 0 0" />
@@ -118,13 +118,13 @@
               <geom class="visual" type="box" size="0.1 0.03 0.1" pos="-0.1 -0.13 0" />
               <geom class="collision" size="0.28 0.14 0.14" pos="-0.47 0 0" />
               <geom class="collision" size="0.1 0.16 0.1" pos="-0.1 0 0" />
-              <body name="link_5" pos="0.0 0.0 0.0" quat="0.9999999464559005 0.0 -0.00032724332853186893 0.0">
+              <body name="link_5" pos="0.0 0.0 0.0" quat="0.9999999485676686 0.0 -0.0003207252098145447 0.0">
                 <inertial pos="0.06 0 0" mass="30" diaginertia="0.3 0.3 0.3" />
                 <joint name="a5" class="a5" />
                 <geom class="visual_dark" type="cylinder" size="0.1 0.1" zaxis="0 1 0" />
                 <geom class="visual" type="box" size="0.08 0.08 0.08" pos="0.1 0 0" />
                 <geom class="collision" size="0.14 0.1 0.1" pos="0.04 0 0" />
-                <body name="link_6" pos="0.0 0.0 0.0" quat="0.9999918264404365 -0.004043148812484372 0.0 0.0">
+                <body name="link_6" pos="0.0 0.0 0.0" quat="0.999991713746824 -0.004070925900809737 0.0 0.0">
                   <inertial pos="0.215 0 0" mass="8" diaginertia="0.06 0.04 0.04" />
                   <joint name="a6" class="a6" />
                   <geom class="visual_dark" type="cylinder" size="0.09 0.025" pos="0.215 0 0" zaxis="1 0 0" />
@@ -132,13 +132,13 @@
                   <!-- The calibration tool is bolted to the flange, so its geoms and the SMR site live
                        in tool0 itself: pinocchio 4.1's MJCF parser misplaces sites of a jointless body
                        nested in another jointless body (stack-of-tasks/pinocchio#2934). -->
-                  <body name="tool0" pos="0.24138644836215062 0.0 0.0" euler="0 1.5707963267948966 0">
+                  <body name="tool0" pos="0.24140130435403054 0.0 0.0" euler="0 1.5707963267948966 0">
                     <inertial pos="0.1 0.0 0.25" mass="5.0" diaginertia="0.03 0.03 0.006" />
                     <site name="attachment_site" size="0.01" rgba="1 0 0 1" group="4" />
                     <geom class="visual_dark" type="cylinder" size="0.06 0.01" pos="0 0 0.01" />
                     <geom class="visual_dark" type="capsule" size="0.018" fromto="0 0 0.02 0 0 0.2" />
                     <geom class="visual_dark" type="capsule" size="0.018" fromto="0 0 0.2 0.1 0 0.23" />
-                    <site name="smr" pos="0.09928416373017579 0.0 0.25" size="0.0191" material="smr" group="2" />
+                    <site name="smr" pos="0.09928292485176307 0.0 0.25" size="0.0191" material="smr" group="2" />
                     <geom class="collision" size="0.06 0.06 0.01" pos="0 0 0.01" />
                     <geom class="collision" type="capsule" size="0.02" fromto="0 0 0.02 0 0 0.2" />
                     <geom class="collision" type="capsule" size="0.03" fromto="0 0 0.2 0.1 0 0.24" />
@@ -158,11 +158,11 @@
 
   <actuator>
     <position name="actuator1" joint="a1" class="a1" />
-    <position name="actuator2" joint="a2" class="a2" kp="3345097.1928270804" />
-    <position name="actuator3" joint="a3" class="a3" kp="2461979.786196852" />
-    <position name="actuator4" joint="a4" class="a4" kp="270057.84439938655" />
-    <position name="actuator5" joint="a5" class="a5" kp="300927.3646497637" />
-    <position name="actuator6" joint="a6" class="a6" kp="114553.70014437243" />
+    <position name="actuator2" joint="a2" class="a2" kp="3331657.6276684096" />
+    <position name="actuator3" joint="a3" class="a3" kp="2529460.1366856974" />
+    <position name="actuator4" joint="a4" class="a4" kp="264778.2235166051" />
+    <position name="actuator5" joint="a5" class="a5" kp="303964.7523385041" />
+    <position name="actuator6" joint="a6" class="a6" kp="329440.8366598401" />
   </actuator>
 
   <custom>
@@ -175,14 +175,14 @@
          scenarios (docs/scenarios.md). -->
     <text name="testbed:rated_force_N" data="2650" />
     <!-- The joint stiffness of the calibrated robot: the identified one (the header says how it is held). -->
-    <numeric name="testbed:stiffness_Nm_per_rad" data="inf 3345097.1928270804 2461979.786196852 270057.84439938655 300927.3646497637 114553.70014437243" />
+    <numeric name="testbed:stiffness_Nm_per_rad" data="inf 3331657.6276684096 2529460.1366856974 264778.2235166051 303964.7523385041 329440.8366598401" />
     <!-- The A2 weight compensator, an assumption (docs/cell.md, "Weight compensator";
          testbed/robot/compensator.py): tau_c = tau_ref + c (phi - phi_ref) on joint 2 (A2),
          phi_ref = -90 deg, tau_ref = -777.8349 N*m, c = -2188.62815 N*m/rad, sized to balance a
          share 0.5 of the arm's gravity torque about A2 at home (g2 = -1555.6698 N*m,
          dg2/dq2 = -4377.2563 N*m/rad with this file's masses). -->
     <!-- Calibrated: the law of identified.csv on this file's joint coordinate, its reference lowered by the joint's identified zero offset (baked into the link). -->
-    <numeric name="testbed:compensator" data="2 -1.5715045291512304 -777.8349 -2188.62815 0.5" />
+    <numeric name="testbed:compensator" data="2 -1.5714912483142496 -777.8349 -2188.62815 0.5" />
     <!-- Each axis's maximum speed, in the controller's angles and in chain order, [deg/s]:
          the README's "Joint limits and speeds" (KUKA datasheet V46.1), A1 … A6. The export-program command times the PTP moves between poses by them. -->
     <numeric name="testbed:joint_speed_deg_s" data="105 101 107 122 113 175" />
