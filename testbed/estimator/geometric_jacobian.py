@@ -21,7 +21,7 @@ import numpy as np
 
 from testbed.errors import ParameterError
 from testbed.estimator.serial_chain import MM_PER_M, ChainPose
-from testbed.estimator.vectors import cross
+from testbed.estimator.vectors import cross, cross_components_first
 from testbed.robot.parameters import ParameterSet
 
 
@@ -41,7 +41,7 @@ def _point_jacobian(pose: ChainPose, point: str) -> tuple[np.ndarray, np.ndarray
     origins, axes = pose.frames_components_first or (_components_first(pose.origins),
                                                      _components_first(pose.axes))
     arms = p.reshape(-1, 3).T[:, None, :] - origins  # p - o_j, (3, n, N)
-    v = _batch_first(_cross(axes, arms), pose.axes.shape[:-2])
+    v = _batch_first(cross_components_first(axes, arms), pose.axes.shape[:-2])
     slides = pose.chain.prismatic
     if not slides.any():
         return v, pose.axes
@@ -69,10 +69,10 @@ def _point_jacobian_derivative(pose: ChainPose, point: str) -> tuple[np.ndarray,
     # p moves by v_k, so dv_j/dq_k = ω_j × v_k. A slide's ω is 0, so one product covers both.
     batch = v.shape[:-2]
     w_last, v_last = _components_first(w), _components_first(v)
-    turned = _cross(w_last[:, :, None], v_last[:, None, :])  # [:, k, j]: ω_k × v_j
+    turned = cross_components_first(w_last[:, :, None], v_last[:, None, :])  # [:, k, j]: ω_k × v_j
     before = before[None]  # (1, n, n, 1) in the components-first layout
     dv = np.where(before, turned, np.swapaxes(turned, 1, 2))
-    dw = _cross(w_last[:, :, None], w_last[:, None, :]) * before
+    dw = cross_components_first(w_last[:, :, None], w_last[:, None, :]) * before
     return _batch_first(dv, batch), _batch_first(dw, batch)
 
 
@@ -109,7 +109,7 @@ def geometric_jacobian_derivative(pose: ChainPose, parameters, point: str = "smr
         columns = np.stack([_shift_column(pose, params.specs[c], point) for c in lengths], -2)
         # the joints before the placement turn its direction (all of them for tool and SMR)
         upstream = np.arange(n)[:, None] < np.array([params.specs[c].index for c in lengths])
-        turned = _cross(_components_first(w)[:, :, None], _components_first(columns)[:, None])
+        turned = cross_components_first(_components_first(w)[:, :, None], _components_first(columns)[:, None])
         turned = _batch_first(turned * upstream[None, ..., None], v.shape[:-2])
         for i, c in enumerate(lengths):
             out[c] = turned[..., :, i, :]
@@ -187,12 +187,6 @@ def _geometric(pose: ChainPose, parameters) -> ParameterSet:
             f"elastostatic matrix A(q, w) (testbed.estimator.elastostatic) or the observation matrix B"
         )
     return params
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b, broadcast, for vectors laid out components first, shape (3, ...)."""
-    return np.stack((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]))
 
 
 def _components_first(vectors: np.ndarray) -> np.ndarray:
